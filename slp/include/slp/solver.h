@@ -1,0 +1,277 @@
+// slp/solver.h — options, iteration records, results and the Solve() call.
+//
+// Usage:
+//
+//     MyProblem problem;                       // derives from slp::Problem
+//     slp::SolverOptions options;              // every field has a default
+//     options.algorithm = slp::Algorithm::kDapa;
+//     slp::SolveResult result = slp::Solve(problem, options);
+//     std::cout << result.BriefReport() << "\n";
+//
+// Three algorithms share one loop of linearise -> LP -> check -> accept:
+//  - kMap: Griffith & Stewart's method of approximate programming. The LP
+//    lives inside per-variable, per-direction step bounds, which are halved
+//    when the LP solution is infeasible for the original rows.
+//  - kDapa: Luh & Lin's direct approximate programming. No step bounds; an
+//    infeasible LP solution is contracted toward the last feasible iterate
+//    by a factor lambda until it is feasible.
+//  - kTrustRegion: l1 exact-penalty SLP in an l-infinity trust region
+//    (Fletcher & Sainz de la Maza), globally convergent, any start point.
+// See docs/algorithms.md for the methods and every option.
+#pragma once
+
+#include <functional>
+#include <iosfwd>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "slp/lp_backend.h"
+#include "slp/problem.h"
+
+namespace slp {
+
+enum class Algorithm { kMap, kDapa, kTrustRegion };
+[[nodiscard]] const char* ToString(Algorithm algorithm);
+
+/// Which step bounds MAP shrinks when a trial point is infeasible.
+enum class HalvingPolicy {
+  kAllVariables,  ///< Every bound of every variable.
+  kViolatedRows,  ///< Only variables in violated rows, in the direction each
+                  ///< moved (the paper's Table 1).
+};
+
+/// Which termination test the feasible-point schemes use.
+enum class StopRule {
+  kPaper,      ///< Luh & Lin: improvement <= p % of the first improvement.
+  kTolerance,  ///< Relative objective change and step size (and KKT).
+};
+
+/// Why a solve ended. Only kConverged is a success; every status but
+/// kInvalidProblem / kInvalidOptions returns the best feasible point found
+/// (if any) in SolveResult::x.
+enum class SolveStatus {
+  kConverged,            ///< Stop rule satisfied at a feasible point.
+  kIterationLimit,       ///< max_iterations reached.
+  kTimeLimit,            ///< time_limit reached.
+  kInfeasibleStart,      ///< MAP/DAPA start point not feasible (no phase 1).
+  kInfeasibleProblem,    ///< Phase 1 / trust region found a local minimiser
+                         ///< of infeasibility with positive violation.
+  kStepBoundsCollapsed,  ///< MAP step bounds fell below their minimum.
+  kContractionLimit,     ///< DAPA could not find a feasible contraction.
+  kLpFailure,            ///< The LP backend reported an error.
+  kEvaluationFailure,    ///< The problem failed to evaluate at an iterate.
+  kStoppedByObserver,    ///< An observer returned kStop.
+  kInvalidProblem,       ///< Wrong sizes, bad bounds, bad Jacobian structure.
+  kInvalidOptions,       ///< SolverOptions::Validate() failed.
+};
+[[nodiscard]] const char* ToString(SolveStatus status);
+
+/// Per-variable, per-direction step bounds for MAP: x_j may move at most
+/// upper[j] up and lower[j] down from the current iterate.
+struct StepBounds {
+  std::vector<double> upper;  ///< Allowed increase per variable (> 0).
+  std::vector<double> lower;  ///< Allowed decrease per variable (> 0).
+};
+
+struct MapOptions {
+  /// Start bound for every variable and direction, used where
+  /// initial_bounds is empty.
+  double initial_step = 1.0;
+  /// Start bounds per variable (both vectors length n), or empty.
+  StepBounds initial_bounds;
+  HalvingPolicy halving = HalvingPolicy::kViolatedRows;
+  /// Factor applied to a bound that is shrunk (0 < factor < 1).
+  double shrink_factor = 0.5;
+  /// Factor applied to every bound after an accepted step (>= 1; 1 = none).
+  double growth_factor = 1.0;
+  /// A bound is never grown above this multiple of its start value.
+  double max_growth = 1.0;
+  /// When every bound is below this, MAP stops (kStepBoundsCollapsed, or
+  /// kConverged if the stop rule already holds).
+  double min_step = 1e-12;
+};
+
+struct DapaOptions {
+  /// lambda in t <- lambda t + (1 - lambda) t_k (0 < lambda < 1).
+  double contraction_factor = 2.0 / 3.0;
+  /// Contractions tried per iteration before giving up.
+  int max_contractions = 80;
+  /// When the step-bound-free LP is unbounded, it is solved again inside an
+  /// l-infinity box of this half-width around the iterate (logged).
+  double fallback_box = 1e3;
+};
+
+struct TrustRegionOptions {
+  double initial_radius = 1.0;        ///< Start l-infinity radius.
+  double max_radius = 1e6;            ///< Radius never grows above this.
+  double min_radius = 1e-12;          ///< Below this with no progress: stop.
+  double initial_penalty = 10.0;      ///< Start l1 penalty parameter nu.
+  double max_penalty = 1e12;          ///< nu never grows above this.
+  double accept_ratio = 1e-8;         ///< rho above this accepts the step.
+  double shrink_ratio = 0.25;         ///< rho below this shrinks the radius.
+  double grow_ratio = 0.75;           ///< rho above this (at the box edge) grows it.
+  double shrink_factor = 0.25;        ///< Radius multiplier on shrink.
+  double grow_factor = 2.0;           ///< Radius multiplier on growth.
+  double steering_fraction = 0.1;     ///< Required share of the achievable
+                                      ///< linearised infeasibility reduction.
+  bool use_reset = false;             ///< Apply the problem's reset hook.
+};
+
+struct FeasibilityTolerance {
+  /// Row i (and column j) is feasible when its violation is at most
+  /// absolute + relative * max(1, |bound|).
+  double absolute = 1e-9;
+  double relative = 1e-9;
+};
+
+struct TerminationOptions {
+  StopRule rule = StopRule::kTolerance;
+  /// Paper rule: stop after accepted iterate k >= 3 when
+  /// f_{k-1} - f_k <= paper_percent/100 * (f_1 - f_2).
+  double paper_percent = 1.0;
+  /// Tolerance rule: relative objective change below this ...
+  double objective_tolerance = 1e-10;
+  /// ... and infinity-norm step (relative to 1 + |x|) below this.
+  double step_tolerance = 1e-9;
+  /// Tolerance on the scaled KKT residuals (trust region; certificate).
+  double kkt_tolerance = 1e-8;
+  int max_iterations = 500;                  ///< Iteration limit.
+  double time_limit = 1e30;                  ///< Wall seconds.
+};
+
+/// One record per iteration. Iteration 0 is the start point.
+struct IterationRecord {
+  int iteration = 0;            ///< 0 = start point.
+  double objective = 0.0;       ///< f at the iterate accepted in this
+                                ///< iteration, before any reset.
+  double objective_after_reset = 0.0;  ///< f after the reset (= objective
+                                       ///< when none).
+  double max_violation = 0.0;   ///< Of the accepted iterate.
+  double step_norm = 0.0;       ///< ||x_{k+1} - x_k||_inf (0 if rejected).
+  double max_step_bound = 0.0;  ///< MAP: largest step bound; TR: radius.
+  double penalty = 0.0;         ///< TR: penalty parameter nu.
+  double ratio = 0.0;           ///< TR: actual/predicted reduction.
+  int contractions = 0;         ///< DAPA: contractions this iteration.
+  int bounds_shrunk = 0;        ///< MAP: bounds halved this iteration.
+  bool accepted = true;         ///< Did the iterate move?
+  bool feasible = true;         ///< Is the (accepted) iterate feasible?
+  bool reset_applied = false;   ///< Did a reset move the iterate?
+  bool reset_rejected = false;  ///< Was a proposed reset rejected?
+  bool phase1 = false;          ///< Part of a phase 1.
+  LpStatus lp_status = LpStatus::kOptimal;  ///< Last LP of the iteration.
+  int lp_solves = 0;            ///< LPs solved in this iteration.
+  int lp_iterations = 0;        ///< Simplex iterations in this iteration.
+  double seconds = 0.0;         ///< Wall time since the solve began.
+  std::vector<double> x;        ///< Iterate (after reset) if
+                                ///< SolverOptions::record_points.
+  std::string note;             ///< Free text (fallback box, reset rejected).
+};
+
+/// What an observer tells the solver.
+enum class ObserverAction {
+  kContinue,  ///< Go on.
+  kStop,      ///< Stop now; status kStoppedByObserver, best point returned.
+};
+
+/// Called once per iteration (including iteration 0).
+class IterationObserver {
+ public:
+  virtual ~IterationObserver() = default;
+  virtual ObserverAction OnIteration(const IterationRecord& record) = 0;
+};
+
+/// Prints an Ipopt-like table, one line per iteration.
+class TableLogger final : public IterationObserver {
+ public:
+  explicit TableLogger(std::ostream& out, Algorithm algorithm);
+  ObserverAction OnIteration(const IterationRecord& record) override;
+
+ private:
+  std::ostream& out_;
+  Algorithm algorithm_;
+};
+
+/// A reset supplied by the user instead of the problem's own hook.
+using ResetFunction = std::function<bool(std::span<double> x)>;
+
+struct SolverOptions {
+  Algorithm algorithm = Algorithm::kTrustRegion;
+  /// MAP/DAPA: apply the reset hook after each accepted iterate.
+  bool use_reset = false;
+  /// If set, used instead of Problem::reset().
+  ResetFunction user_reset;
+  /// MAP/DAPA: run an l1 phase 1 when the start point is infeasible
+  /// (otherwise the solve ends with kInfeasibleStart).
+  bool phase1 = true;
+  /// MAP/DAPA: accept a trial point only if f does not increase by more than
+  /// this (relative to 1 + |f|). Linear objectives in the paper's schemes
+  /// never increase, so this only matters for nonlinear objectives.
+  double objective_increase_tolerance = 0.0;
+  MapOptions map;
+  DapaOptions dapa;
+  TrustRegionOptions trust_region;
+  FeasibilityTolerance feasibility;
+  TerminationOptions termination;
+  LpSolveOptions lp;
+  /// Store every iterate in IterationRecord::x.
+  bool record_points = false;
+  /// Observers called each iteration (not owned).
+  std::vector<IterationObserver*> observers;
+
+  /// Empty if valid, otherwise a message naming the offending field.
+  [[nodiscard]] std::string Validate() const;
+};
+
+/// First-order optimality residuals at the final point (scaled; see
+/// docs/algorithms.md). NaN when not computed.
+struct KktResiduals {
+  double stationarity = std::numeric_limits<double>::quiet_NaN();
+  double complementarity = std::numeric_limits<double>::quiet_NaN();
+  double feasibility = std::numeric_limits<double>::quiet_NaN();
+  std::string multiplier_source;  ///< "lp-duals" or "least-squares".
+  [[nodiscard]] bool computed() const { return stationarity == stationarity; }
+};
+
+struct SolveResult {
+  SolveStatus status = SolveStatus::kInvalidProblem;
+  std::string message;            ///< Human-readable reason.
+  Algorithm algorithm = Algorithm::kTrustRegion;
+  std::vector<double> x;          ///< Final (best feasible) point.
+  double objective = 0.0;         ///< f(x).
+  double max_violation = 0.0;     ///< Largest absolute row/column violation.
+  bool feasible = false;          ///< x checked feasible to tolerance.
+  int iterations = 0;             ///< Iterations (not counting 0).
+  int lp_solves = 0;              ///< LPs solved.
+  int lp_iterations = 0;          ///< Simplex iterations in total.
+  int contractions = 0;           ///< DAPA contractions in total.
+  int resets_applied = 0;         ///< Resets that moved the point.
+  int resets_rejected = 0;        ///< Resets rejected as infeasible.
+  double solve_seconds = 0.0;     ///< Wall time of Solve().
+  double lp_seconds = 0.0;        ///< Of which in the LP backend.
+  double evaluation_seconds = 0.0;///< Of which in problem evaluations.
+  std::vector<double> constraint_multipliers;  ///< y, length m (when known).
+  std::vector<double> bound_multipliers;       ///< z, length n (when known).
+  KktResiduals kkt;
+  std::vector<IterationRecord> history;  ///< One record per iteration.
+
+  [[nodiscard]] bool success() const {
+    return status == SolveStatus::kConverged && feasible;
+  }
+  /// One line: status, objective, violation, iterations, time.
+  [[nodiscard]] std::string BriefReport() const;
+  /// Several lines with timings and the KKT residuals.
+  [[nodiscard]] std::string FullReport() const;
+};
+
+/// Solves with a fresh CLP backend.
+[[nodiscard]] SolveResult Solve(const Problem& problem,
+                                const SolverOptions& options);
+/// Solves with the given backend (which is reloaded).
+[[nodiscard]] SolveResult Solve(const Problem& problem,
+                                const SolverOptions& options,
+                                LpBackend& backend);
+
+}  // namespace slp
