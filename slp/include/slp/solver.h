@@ -53,7 +53,11 @@ enum class StopRule {
 /// kInvalidProblem / kInvalidOptions returns the best feasible point found
 /// (if any) in SolveResult::x.
 enum class SolveStatus {
-  kConverged,            ///< Stop rule satisfied at a feasible point.
+  kConverged,            ///< Stop rule satisfied at a feasible point whose
+                         ///< KKT residuals are within kkt_tolerance.
+  kStalled,              ///< Stop rule satisfied at a feasible point that
+                         ///< fails the KKT test (the paper's schemes stop
+                         ///< short of the optimum like this).
   kIterationLimit,       ///< max_iterations reached.
   kTimeLimit,            ///< time_limit reached.
   kInfeasibleStart,      ///< MAP/DAPA start point not feasible (no phase 1).
@@ -157,7 +161,9 @@ struct IterationRecord {
   int contractions = 0;         ///< DAPA: contractions this iteration.
   int bounds_shrunk = 0;        ///< MAP: bounds halved this iteration.
   bool accepted = true;         ///< Did the iterate move?
-  bool feasible = true;         ///< Is the (accepted) iterate feasible?
+  bool feasible = true;         ///< MAP/DAPA: was the LP solution (after any
+                                ///< contractions) feasible for the original
+                                ///< rows? TR/phase 1: is the iterate feasible?
   bool reset_applied = false;   ///< Did a reset move the iterate?
   bool reset_rejected = false;  ///< Was a proposed reset rejected?
   bool phase1 = false;          ///< Part of a phase 1.

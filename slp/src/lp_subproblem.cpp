@@ -1,0 +1,154 @@
+// lp_subproblem.cpp — building and updating the linearised LP.
+#include "lp_subproblem.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace slp::internal {
+
+LinearizedLp::LinearizedLp(const NlpModel& model, LpBackend& backend, bool elastic)
+    : model_(model), backend_(backend), elastic_(elastic) {}
+
+void LinearizedLp::ComputeRowBounds(const EvaluatedPoint& p, bool linear_rows) {
+  const auto& start = model_.row_entry_start();
+  const auto& entries = model_.row_entries();
+  const auto& cols = model_.pattern().cols;
+  for (int i = 0; i < model_.m(); ++i) {
+    if (model_.row_is_linear(i) != linear_rows) continue;
+    // c_i = g_i(x_k) - J_i x_k; summed in long double because the paper's
+    // squared rows reach 1e8 and the bound is a difference of such terms.
+    long double jx = 0.0L;
+    for (int e = start[i]; e < start[i + 1]; ++e) {
+      const int k = entries[e];
+      jx += static_cast<long double>(p.jacobian[k]) * p.x[cols[k]];
+    }
+    const double c = static_cast<double>(static_cast<long double>(p.g[i]) - jx);
+    row_lower_[i] = std::isfinite(model_.g_lower()[i]) ? model_.g_lower()[i] - c : -kInfinity;
+    row_upper_[i] = std::isfinite(model_.g_upper()[i]) ? model_.g_upper()[i] - c : kInfinity;
+  }
+}
+
+bool LinearizedLp::Load(const EvaluatedPoint& p) {
+  const int n = model_.n(), m = model_.m();
+  const auto& pat = model_.pattern();
+  const std::size_t nnz = pat.size();
+
+  // Elastic columns: one per finite side of each nonlinear row.
+  elastic_row_.clear();
+  std::vector<double> elastic_sign;
+  if (elastic_) {
+    for (int i = 0; i < m; ++i) {
+      if (model_.row_is_linear(i)) continue;
+      if (std::isfinite(model_.g_lower()[i])) {  // J x + e >= lo
+        elastic_row_.push_back(i);
+        elastic_sign.push_back(1.0);
+      }
+      if (std::isfinite(model_.g_upper()[i])) {  // J x - e <= up
+        elastic_row_.push_back(i);
+        elastic_sign.push_back(-1.0);
+      }
+    }
+  }
+  const int ne = static_cast<int>(elastic_row_.size());
+  num_cols_ = n + ne;
+
+  LpModel lp;
+  lp.num_cols = num_cols_;
+  lp.num_rows = m;
+  lp.col_start.assign(num_cols_ + 1, 0);
+  for (std::size_t k = 0; k < nnz; ++k) ++lp.col_start[pat.cols[k] + 1];
+  for (int c = 0; c < ne; ++c) lp.col_start[n + c + 1] = 1;
+  for (int c = 0; c < num_cols_; ++c) lp.col_start[c + 1] += lp.col_start[c];
+  const int total = lp.col_start[num_cols_];
+  lp.row_index.assign(total, 0);
+  lp.values.assign(total, 0.0);
+  entry_position_.assign(nnz, 0);
+  std::vector<int> fill(lp.col_start.begin(), lp.col_start.end() - 1);
+  for (std::size_t k = 0; k < nnz; ++k) {
+    const int pos = fill[pat.cols[k]]++;
+    entry_position_[k] = pos;
+    lp.row_index[pos] = pat.rows[k];
+    lp.values[pos] = p.jacobian[k];
+  }
+  for (int c = 0; c < ne; ++c) {
+    const int pos = lp.col_start[n + c];
+    lp.row_index[pos] = elastic_row_[c];
+    lp.values[pos] = elastic_sign[c];
+  }
+  nonlinear_entries_.clear();
+  nonlinear_positions_.clear();
+  for (std::size_t k = 0; k < nnz; ++k) {
+    if (!model_.row_is_linear(pat.rows[k])) {
+      nonlinear_entries_.push_back(static_cast<int>(k));
+      nonlinear_positions_.push_back(entry_position_[k]);
+    }
+  }
+  value_buffer_.assign(nonlinear_entries_.size(), 0.0);
+
+  row_lower_.assign(m, -kInfinity);
+  row_upper_.assign(m, kInfinity);
+  ComputeRowBounds(p, /*linear_rows=*/true);
+  ComputeRowBounds(p, /*linear_rows=*/false);
+  objective_.assign(num_cols_, 0.0);
+  col_lower_.assign(num_cols_, 0.0);
+  col_upper_.assign(num_cols_, kInfinity);
+  for (int j = 0; j < n; ++j) {
+    col_lower_[j] = model_.x_lower()[j];
+    col_upper_[j] = model_.x_upper()[j];
+  }
+  lp.objective = objective_;
+  lp.col_lower = col_lower_;
+  lp.col_upper = col_upper_;
+  lp.row_lower = row_lower_;
+  lp.row_upper = row_upper_;
+  return backend_.Load(lp);
+}
+
+bool LinearizedLp::Relinearize(const EvaluatedPoint& p) {
+  for (std::size_t e = 0; e < nonlinear_entries_.size(); ++e)
+    value_buffer_[e] = p.jacobian[nonlinear_entries_[e]];
+  if (!value_buffer_.empty() &&
+      !backend_.SetMatrixValues(nonlinear_positions_, value_buffer_))
+    return false;
+  ComputeRowBounds(p, /*linear_rows=*/false);
+  return backend_.SetRowBounds(row_lower_, row_upper_);
+}
+
+bool LinearizedLp::SetObjective(std::span<const double> gradient, double weight,
+                                double penalty) {
+  const int n = model_.n();
+  for (int j = 0; j < n; ++j) objective_[j] = weight * gradient[j];
+  for (int c = n; c < num_cols_; ++c) objective_[c] = penalty;
+  return backend_.SetObjective(objective_);
+}
+
+bool LinearizedLp::SetBox(std::span<const double> lower, std::span<const double> upper) {
+  for (int j = 0; j < model_.n(); ++j) {
+    col_lower_[j] = lower[j];
+    col_upper_[j] = upper[j];
+  }
+  return backend_.SetColumnBounds(col_lower_, col_upper_);
+}
+
+LpStatus LinearizedLp::Solve(const LpSolveOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const LpStatus status = backend_.Solve(options);
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ++solves_;
+  last_iterations_ = backend_.iterations();
+  total_iterations_ += last_iterations_;
+  return status;
+}
+
+std::span<const double> LinearizedLp::x() const {
+  return backend_.primal().first(model_.n());
+}
+
+double LinearizedLp::ElasticSum() const {
+  const auto primal = backend_.primal();
+  double s = 0.0;
+  for (int c = model_.n(); c < num_cols_; ++c) s += std::max(0.0, primal[c]);
+  return s;
+}
+
+}  // namespace slp::internal

@@ -1,0 +1,78 @@
+// lp_subproblem.h (internal) — the LP every SLP iteration solves.
+//
+// Columns 0..n-1 are the variables x themselves (not steps), so a step box
+// is just column bounds. Rows are the problem's rows, linearised:
+//
+//     g_lo - c_i <= J_i x (+ e_i^+ - e_i^-) <= g_up - c_i,
+//     c_i = g_i(x_k) - J_i(x_k) x_k.
+//
+// Linear rows are built once, exactly, and never touched again; only the
+// nonlinear rows' coefficients and bounds change between iterations, by
+// position in the CSC value array (no structure change, so the backend's
+// basis stays valid for a warm start). With elastic columns (trust region,
+// phase 1) each finite side of a nonlinear row gets a column e >= 0 whose
+// cost is the penalty parameter.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "nlp_model.h"
+#include "slp/lp_backend.h"
+
+namespace slp::internal {
+
+class LinearizedLp {
+ public:
+  LinearizedLp(const NlpModel& model, LpBackend& backend, bool elastic);
+
+  /// Builds and loads the LP at p (values and derivatives present).
+  [[nodiscard]] bool Load(const EvaluatedPoint& p);
+  /// Updates nonlinear-row coefficients and bounds to the linearisation at p.
+  [[nodiscard]] bool Relinearize(const EvaluatedPoint& p);
+  /// Sets the objective: weight * gradient on x, penalty on elastic columns.
+  [[nodiscard]] bool SetObjective(std::span<const double> gradient,
+                                  double weight, double penalty);
+  /// Sets column bounds on x (elastic columns stay [0, inf)).
+  [[nodiscard]] bool SetBox(std::span<const double> lower,
+                            std::span<const double> upper);
+  /// Solves and accumulates timing and iteration counts.
+  [[nodiscard]] LpStatus Solve(const LpSolveOptions& options);
+
+  /// x part of the last solution.
+  [[nodiscard]] std::span<const double> x() const;
+  /// Sum of elastic values (the linearised l1 infeasibility) of the last
+  /// solution; 0 without elastic columns.
+  [[nodiscard]] double ElasticSum() const;
+  [[nodiscard]] std::span<const double> row_duals() const { return backend_.row_duals(); }
+  [[nodiscard]] std::span<const double> reduced_costs() const {
+    return backend_.reduced_costs().first(model_.n());
+  }
+  [[nodiscard]] double seconds() const { return seconds_; }
+  [[nodiscard]] int solves() const { return solves_; }
+  [[nodiscard]] int last_iterations() const { return last_iterations_; }
+  [[nodiscard]] int total_iterations() const { return total_iterations_; }
+  [[nodiscard]] const std::string& last_error() const { return backend_.last_error(); }
+  [[nodiscard]] int num_columns() const { return num_cols_; }
+
+ private:
+  void ComputeRowBounds(const EvaluatedPoint& p, bool linear_rows);
+
+  const NlpModel& model_;
+  LpBackend& backend_;
+  bool elastic_;
+  int num_cols_ = 0;
+  std::vector<int> entry_position_;     // pattern entry -> CSC position
+  std::vector<int> nonlinear_entries_;  // pattern entries of nonlinear rows
+  std::vector<int> nonlinear_positions_;
+  std::vector<double> value_buffer_;
+  std::vector<double> row_lower_, row_upper_;
+  std::vector<double> objective_, col_lower_, col_upper_;
+  std::vector<int> elastic_row_;        // per elastic column: its row
+  double seconds_ = 0.0;
+  int solves_ = 0;
+  int last_iterations_ = 0;
+  int total_iterations_ = 0;
+};
+
+}  // namespace slp::internal

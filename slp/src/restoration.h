@@ -1,0 +1,28 @@
+// restoration.h (internal) — Gauss-Newton feasibility restoration.
+//
+// For MAP and DAPA trial points that violate a few curved rows by a little:
+// take the minimum-norm step d with J_V d = -r_V onto the violated rows V
+// (r_V = violation, signed toward the violated bound), through a sparse
+// factorisation (SuiteSparse), repeat a few times, keep column bounds, and
+// report whether the corrected point is feasible.
+#pragma once
+
+#include "nlp_model.h"
+
+namespace slp::internal {
+
+struct RestorationOptions {
+  int max_steps = 3;          ///< Gauss-Newton steps.
+  double max_violation = 1e-2;///< Only try when the trial violates by at most
+                              ///< this (relative to 1 + |bound|).
+  int max_rows = 1 << 30;     ///< Only try when at most this many rows fail.
+};
+
+/// Tries to move `trial` (values present) onto the feasible set. On success
+/// returns true with trial updated (values evaluated, feasible); on failure
+/// returns false and leaves trial as it was.
+[[nodiscard]] bool RestoreFeasibility(const NlpModel& model,
+                                      EvaluatedPoint& trial,
+                                      const RestorationOptions& options);
+
+}  // namespace slp::internal
