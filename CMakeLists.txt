@@ -16,6 +16,11 @@ option(SLP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 add_compile_options(-Wall -Wextra)
+# GCC 12's -Wrestrict misfires inside libstdc++'s std::string at -O2
+# (GCC bug 105329); it reports nothing about our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 if(SLP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

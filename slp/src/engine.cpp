@@ -1,1 +1,300 @@
-// placeholder
+// engine.cpp — Solve(): validation, start point, dispatch to an algorithm,
+// optimality certificate and the result. Also the pieces every algorithm
+// shares (context, reset, stop tests).
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <sstream>
+
+#include "engine_internal.h"
+#include "kkt.h"
+
+namespace slp {
+namespace internal {
+
+double InfNorm(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double a : v) s = std::max(s, std::abs(a));
+  return s;
+}
+
+double InfNormDiff(std::span<const double> a, std::span<const double> b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) s = std::max(s, std::abs(a[i] - b[i]));
+  return s;
+}
+
+SolveContext::SolveContext(const NlpModel& m, const SolverOptions& o, LpBackend& b,
+                           SolveResult& r)
+    : model(m), options(o), backend(b), result(r),
+      start_(std::chrono::steady_clock::now()) {}
+
+double SolveContext::Elapsed() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+bool SolveContext::TimeUp() const { return Elapsed() >= options.termination.time_limit; }
+
+bool SolveContext::Record(IterationRecord record, const EvaluatedPoint& x) {
+  record.seconds = Elapsed();
+  if (options.record_points) record.x = x.x;
+  result.history.push_back(std::move(record));
+  bool keep_going = true;
+  for (IterationObserver* o : options.observers) {
+    if (o->OnIteration(result.history.back()) == ObserverAction::kStop) keep_going = false;
+  }
+  return keep_going;
+}
+
+void SolveContext::OfferBest(const EvaluatedPoint& p) {
+  if (!p.has_values || !model.IsFeasible(p)) return;
+  if (!has_best || p.f <= best.f) {
+    best = p;
+    has_best = true;
+  }
+}
+
+void SolveContext::CountLp(const LinearizedLp& lp) {
+  result.lp_solves += lp.solves();
+  result.lp_iterations += lp.total_iterations();
+  result.lp_seconds += lp.seconds();
+}
+
+bool TryReset(SolveContext& ctx, EvaluatedPoint& p, IterationRecord& record,
+              double max_objective) {
+  const bool enabled = ctx.options.algorithm == Algorithm::kTrustRegion
+                           ? ctx.options.trust_region.use_reset
+                           : ctx.options.use_reset;
+  if (!enabled) return false;
+  EvaluatedPoint moved;
+  moved.x = p.x;
+  bool changed = false;
+  try {
+    changed = ctx.options.user_reset ? ctx.options.user_reset(moved.x)
+                                     : ctx.model.problem().reset(moved.x);
+  } catch (const std::exception& e) {
+    record.reset_rejected = true;
+    record.note = std::string("reset rejected: it threw: ") + e.what();
+    ++ctx.result.resets_rejected;
+    return false;
+  }
+  if (!changed) return false;
+  const bool ok = moved.x.size() == p.x.size() && ctx.model.EvaluateValues(moved) &&
+                  ctx.model.IsFeasible(moved) &&
+                  !(std::isfinite(max_objective) && moved.f > max_objective);
+  if (!ok) {
+    record.reset_rejected = true;
+    std::ostringstream s;
+    s << "reset rejected: ";
+    if (!moved.has_values) s << "moved point does not evaluate";
+    else if (!ctx.model.IsFeasible(moved))
+      s << "moved point infeasible (max violation " << ctx.model.MaxViolation(moved) << ")";
+    else s << "moved point raises the merit function";
+    record.note = s.str();
+    ++ctx.result.resets_rejected;
+    return false;
+  }
+  p = std::move(moved);
+  record.reset_applied = true;
+  record.objective_after_reset = p.f;
+  ++ctx.result.resets_applied;
+  return true;
+}
+
+StopTest::StopTest(const TerminationOptions& options, double f0) : options_(options) {
+  accepted_.push_back(f0);
+}
+
+bool StopTest::Accept(double f, double step_norm, double x_norm) {
+  const double previous = accepted_.back();
+  accepted_.push_back(f);
+  if (options_.rule == StopRule::kPaper) {
+    // Luh & Lin, Section X: stop when the improvement over the preceding
+    // accepted iterate is at most p % of the improvement between the first
+    // two iterations that produced feasible solutions (f_1 - f_2).
+    const std::size_t k = accepted_.size() - 1;
+    if (k < 3) return false;
+    const double first = accepted_[1] - accepted_[2];
+    return accepted_[k - 1] - accepted_[k] <= options_.paper_percent / 100.0 * first;
+  }
+  const bool small_change =
+      std::abs(previous - f) <= options_.objective_tolerance * (1.0 + std::abs(f));
+  const bool small_step = step_norm <= options_.step_tolerance * (1.0 + x_norm);
+  return small_change && small_step;
+}
+
+namespace {
+
+// Fills the start record and returns false if an observer stops at once.
+bool RecordStart(SolveContext& ctx, const EvaluatedPoint& x) {
+  IterationRecord r;
+  r.iteration = 0;
+  r.objective = r.objective_after_reset = x.f;
+  r.max_violation = ctx.model.MaxViolation(x);
+  r.feasible = ctx.model.IsFeasible(x);
+  return ctx.Record(r, x);
+}
+
+// Solves the LP linearised at x inside a small box: if x is stationary its
+// duals are the multipliers; ComputeKkt checks them and otherwise falls
+// back to a least-squares estimate.
+KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x) {
+  const NlpModel& model = ctx.model;
+  std::vector<double> y, z;
+  LinearizedLp lp(model, ctx.backend, /*elastic=*/false);
+  if (lp.Load(x) && lp.SetObjective(x.gradient, 1.0, 0.0)) {
+    std::vector<double> lo(model.n()), hi(model.n());
+    for (int j = 0; j < model.n(); ++j) {
+      const double r = 1e-4 * (1.0 + std::abs(x.x[j]));
+      lo[j] = std::max(model.x_lower()[j], x.x[j] - r);
+      hi[j] = std::min(model.x_upper()[j], x.x[j] + r);
+      if (lo[j] > hi[j]) lo[j] = hi[j] = x.x[j];
+    }
+    if (lp.SetBox(lo, hi) && lp.Solve(ctx.options.lp) == LpStatus::kOptimal) {
+      y.assign(lp.row_duals().begin(), lp.row_duals().end());
+      z.assign(lp.reduced_costs().begin(), lp.reduced_costs().end());
+    }
+  }
+  ctx.CountLp(lp);
+  return ComputeKkt(model, x, y, z, 1e-6);
+}
+
+std::string StartViolationMessage(const NlpModel& model, const EvaluatedPoint& x) {
+  int worst = -1;
+  double v = 0.0;
+  for (int i = 0; i < model.m(); ++i) {
+    const double vi = model.RowViolation(i, x.g[i]);
+    if (vi > v) v = vi, worst = i;
+  }
+  std::ostringstream s;
+  s << "start point is infeasible (max violation " << model.MaxViolation(x);
+  if (worst >= 0) s << ", worst row " << model.problem().constraint_name(worst);
+  s << ") and phase 1 is off";
+  return s.str();
+}
+
+Outcome RunAlgorithm(SolveContext& ctx, EvaluatedPoint& x) {
+  const SolverOptions& o = ctx.options;
+  if (o.algorithm == Algorithm::kTrustRegion) {
+    Outcome linear = SatisfyLinearRows(ctx, x);
+    if (linear.status != SolveStatus::kConverged) return linear;
+    return RunTrustRegion(ctx, x, /*phase1=*/false);
+  }
+  if (!ctx.model.IsFeasible(x)) {
+    if (!o.phase1) return {SolveStatus::kInfeasibleStart, StartViolationMessage(ctx.model, x)};
+    Outcome linear = SatisfyLinearRows(ctx, x);
+    if (linear.status != SolveStatus::kConverged) return linear;
+    Outcome p1 = RunTrustRegion(ctx, x, /*phase1=*/true);
+    if (p1.status != SolveStatus::kConverged) return p1;
+  }
+  return o.algorithm == Algorithm::kMap ? RunMap(ctx, x) : RunDapa(ctx, x);
+}
+
+void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
+  SolveResult& r = ctx.result;
+  const NlpModel& model = ctx.model;
+  // Return the final iterate if it is feasible, else the best feasible one.
+  const bool x_feasible = x.has_values && model.IsFeasible(x);
+  if (!x_feasible && ctx.has_best) x = ctx.best;
+  r.status = outcome.status;
+  r.message = outcome.message;
+  r.x = x.x;
+  r.objective = x.has_values ? x.f : std::numeric_limits<double>::quiet_NaN();
+  r.max_violation = x.has_values ? model.MaxViolation(x) : std::numeric_limits<double>::quiet_NaN();
+  r.feasible = x.has_values && model.IsFeasible(x);
+  if (x.has_values && !x.has_derivatives) (void)model.EvaluateDerivatives(x);
+  if (x.has_values && x.has_derivatives) {
+    KktEstimate kkt = Certify(ctx, x);
+    r.kkt = kkt.residuals;
+    r.constraint_multipliers = std::move(kkt.y);
+    r.bound_multipliers = std::move(kkt.z);
+  }
+  if (outcome.stop_rule_met) {
+    const double tol = ctx.options.termination.kkt_tolerance;
+    const bool kkt_ok = r.kkt.computed() && r.kkt.stationarity <= tol &&
+                        r.kkt.complementarity <= tol;
+    if (!r.feasible) {
+      r.status = SolveStatus::kInfeasibleProblem;
+    } else {
+      r.status = kkt_ok ? SolveStatus::kConverged : SolveStatus::kStalled;
+      if (!kkt_ok) {
+        std::ostringstream s;
+        s << "stop rule met but the KKT test fails (stationarity "
+          << r.kkt.stationarity << ", complementarity " << r.kkt.complementarity
+          << ", tolerance " << tol << ")";
+        if (!r.message.empty()) r.message.append("; ");
+        r.message.append(s.str());
+      }
+    }
+  }
+  // Success is only ever reported for a point checked feasible.
+  if (r.status == SolveStatus::kConverged && !r.feasible) r.status = SolveStatus::kStalled;
+  r.evaluation_seconds = model.evaluation_seconds();
+  r.solve_seconds = ctx.Elapsed();
+}
+
+}  // namespace
+}  // namespace internal
+
+SolveResult Solve(const Problem& problem, const SolverOptions& options) {
+  std::unique_ptr<LpBackend> backend = MakeClpBackend();
+  return Solve(problem, options, *backend);
+}
+
+SolveResult Solve(const Problem& problem, const SolverOptions& options,
+                  LpBackend& backend) {
+  using namespace internal;
+  SolveResult result;
+  result.algorithm = options.algorithm;
+  if (std::string e = options.Validate(); !e.empty()) {
+    result.status = SolveStatus::kInvalidOptions;
+    result.message = e;
+    return result;
+  }
+  NlpModel model(problem, options.feasibility);
+  if (!model.error().empty()) {
+    result.status = SolveStatus::kInvalidProblem;
+    result.message = model.error();
+    return result;
+  }
+  SolveContext ctx(model, options, backend, result);
+  EvaluatedPoint x;
+  x.x = model.StartPoint();
+  if (!model.EvaluateValues(x)) {
+    result.status = SolveStatus::kEvaluationFailure;
+    result.message = "the problem cannot be evaluated at the start point";
+    result.x = x.x;
+    return result;
+  }
+  // NaN sentinels reveal a jacobian_values() that writes fewer entries than
+  // jacobian_structure() declared.
+  x.jacobian.assign(model.pattern().size(), std::numeric_limits<double>::quiet_NaN());
+  if (!model.EvaluateDerivatives(x)) {
+    result.status = SolveStatus::kEvaluationFailure;
+    std::ostringstream s;
+    s << "derivatives at the start point failed, are non-finite, or jacobian_values() "
+         "did not write all "
+      << model.pattern().size() << " entries of jacobian_structure()";
+    result.message = s.str();
+    result.x = x.x;
+    return result;
+  }
+  ctx.OfferBest(x);
+  Outcome outcome;
+  if (!RecordStart(ctx, x)) {
+    outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
+  } else {
+    try {
+      outcome = RunAlgorithm(ctx, x);
+    } catch (const std::exception& e) {
+      outcome = {SolveStatus::kLpFailure, std::string("exception in the solve: ") + e.what()};
+    }
+  }
+  result.iterations = static_cast<int>(result.history.size()) - 1;
+  for (const auto& rec : result.history) result.contractions += rec.contractions;
+  Finish(ctx, x, outcome);
+  return result;
+}
+
+}  // namespace slp

@@ -216,6 +216,10 @@ struct SolverOptions {
   /// this (relative to 1 + |f|). Linear objectives in the paper's schemes
   /// never increase, so this only matters for nonlinear objectives.
   double objective_increase_tolerance = 0.0;
+  /// MAP/DAPA: before shrinking bounds or contracting, try a Gauss-Newton
+  /// correction of a slightly infeasible trial point onto its violated rows
+  /// (off in the paper's settings so its tables reproduce).
+  bool restoration = false;
   MapOptions map;
   DapaOptions dapa;
   TrustRegionOptions trust_region;

@@ -1,0 +1,86 @@
+// engine_internal.h (internal) — what the algorithms share: the solve
+// context (timing, limits, history, observers, best point), the reset step,
+// and the stop tests.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "lp_subproblem.h"
+#include "nlp_model.h"
+#include "slp/solver.h"
+
+namespace slp::internal {
+
+/// How an algorithm ended. The engine turns this into SolveResult fields.
+struct Outcome {
+  SolveStatus status = SolveStatus::kIterationLimit;
+  std::string message;
+  /// The algorithm's own stop rule held (status is then decided by the KKT
+  /// certificate: kConverged or kStalled).
+  bool stop_rule_met = false;
+};
+
+class SolveContext {
+ public:
+  SolveContext(const NlpModel& model, const SolverOptions& options,
+               LpBackend& backend, SolveResult& result);
+
+  [[nodiscard]] double Elapsed() const;
+  [[nodiscard]] bool TimeUp() const;
+  /// Appends the record to the history (stamping time and point) and calls
+  /// the observers. Returns false if one asked to stop.
+  [[nodiscard]] bool Record(IterationRecord record, const EvaluatedPoint& x);
+  /// Remembers p if it is feasible and better than the best so far.
+  void OfferBest(const EvaluatedPoint& p);
+  /// Adds an LP's counters to the result.
+  void CountLp(const LinearizedLp& lp);
+
+  const NlpModel& model;
+  const SolverOptions& options;
+  LpBackend& backend;
+  SolveResult& result;
+  EvaluatedPoint best;
+  bool has_best = false;
+  int next_iteration = 1;  ///< Number the next record gets.
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
+/// Applies the reset (user's or problem's) to p if enabled. The reset is
+/// kept only if the moved point evaluates and is feasible; if
+/// `max_objective` is finite it must also not raise f above it. Updates the
+/// record and the result counters. p keeps values; derivatives are stale
+/// if the reset was applied (caller re-evaluates).
+bool TryReset(SolveContext& ctx, EvaluatedPoint& p, IterationRecord& record,
+              double max_objective);
+
+/// The paper's rule and the tolerance rule, fed with accepted iterates.
+class StopTest {
+ public:
+  StopTest(const TerminationOptions& options, double f0);
+  /// f = objective of the accepted iterate before reset; step and x norms
+  /// in the infinity norm. Returns true when the rule holds.
+  bool Accept(double f, double step_norm, double x_norm);
+
+ private:
+  const TerminationOptions& options_;
+  std::vector<double> accepted_;
+};
+
+[[nodiscard]] double InfNorm(const std::vector<double>& v);
+[[nodiscard]] double InfNormDiff(std::span<const double> a, std::span<const double> b);
+
+/// Algorithms. x enters as an evaluated start point with derivatives and
+/// leaves as the final iterate (evaluated with derivatives when possible).
+Outcome RunMap(SolveContext& ctx, EvaluatedPoint& x);
+Outcome RunDapa(SolveContext& ctx, EvaluatedPoint& x);
+/// objective_weight 1: the trust-region SLP; 0: phase 1 (minimise the l1
+/// infeasibility, stop as soon as the point is feasible).
+Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1);
+/// Moves x onto the linear rows if it violates them (a box-growing LP).
+Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x);
+
+}  // namespace slp::internal

@@ -1,0 +1,251 @@
+// trust_region.cpp — l1 exact-penalty SLP in an l-infinity trust region
+// (Fletcher & Sainz de la Maza 1989; the LP phase of SLQP, Byrd, Gould,
+// Nocedal & Waltz 2003), and the phase 1 that the feasible-point schemes
+// use when their start is infeasible.
+//
+// Each iteration solves
+//     min  w grad f^T x + nu sum(e)
+//     s.t. linearised nonlinear rows with elastic columns e >= 0,
+//          linear rows exact, |x - x_k|_inf <= Delta, column bounds,
+// and judges the step by the ratio of the actual to the predicted reduction
+// of the exact penalty phi = w f + nu h (h = l1 row violation). nu is raised
+// by a steering rule when the LP reduces linearised infeasibility by too
+// little of what is achievable in the box. A rejected step gets one second-
+// order correction (row bounds shifted by the trial point's nonlinearity),
+// which is what lets SLP move along curved boundaries (Maratos effect).
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine_internal.h"
+
+namespace slp::internal {
+namespace {
+
+// Linear-row violation at x beyond tolerance?
+bool LinearRowsHold(const NlpModel& model, const EvaluatedPoint& x) {
+  for (int i = 0; i < model.m(); ++i)
+    if (model.row_is_linear(i) && !model.RowFeasible(i, x.g[i])) return false;
+  return true;
+}
+
+void BoxAround(const NlpModel& model, const std::vector<double>& x, double radius,
+               std::vector<double>& lo, std::vector<double>& hi) {
+  for (int j = 0; j < model.n(); ++j) {
+    lo[j] = std::max(model.x_lower()[j], x[j] - radius);
+    hi[j] = std::min(model.x_upper()[j], x[j] + radius);
+  }
+}
+
+}  // namespace
+
+Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x) {
+  const NlpModel& model = ctx.model;
+  if (LinearRowsHold(model, x)) return {SolveStatus::kConverged, ""};
+  LinearizedLp lp(model, ctx.backend, /*elastic=*/true);
+  if (!lp.Load(x) || !lp.SetObjective(x.gradient, 0.0, 0.0))
+    return {SolveStatus::kLpFailure, "loading the LP failed: " + lp.last_error()};
+  std::vector<double> lo(model.n()), hi(model.n());
+  // Grow a box around x until the linear rows can be met inside it, so the
+  // point found is near the start rather than an arbitrary vertex.
+  LpStatus status = LpStatus::kInfeasible;
+  for (double radius = 1.0; radius <= 1e12 && status != LpStatus::kOptimal; radius *= 100.0) {
+    BoxAround(model, x.x, radius * (1.0 + InfNorm(x.x)), lo, hi);
+    if (!lp.SetBox(lo, hi)) break;
+    status = lp.Solve(ctx.options.lp);
+    if (status != LpStatus::kOptimal && status != LpStatus::kInfeasible) break;
+  }
+  if (status != LpStatus::kOptimal) {
+    if (lp.SetBox(model.x_lower(), model.x_upper())) status = lp.Solve(ctx.options.lp);
+  }
+  ctx.CountLp(lp);
+  if (status == LpStatus::kInfeasible)
+    return {SolveStatus::kInfeasibleProblem,
+            "the linear constraints and bounds have no feasible point"};
+  if (status != LpStatus::kOptimal)
+    return {SolveStatus::kLpFailure,
+            std::string("LP for the linear rows: ") + ToString(status) + " " + lp.last_error()};
+  x.x.assign(lp.x().begin(), lp.x().end());
+  model.ProjectOnBounds(x.x);
+  if (!model.EvaluateValues(x) || !model.EvaluateDerivatives(x))
+    return {SolveStatus::kEvaluationFailure,
+            "the problem cannot be evaluated at the point that satisfies its linear rows"};
+  return {SolveStatus::kConverged, ""};
+}
+
+Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
+  const NlpModel& model = ctx.model;
+  const SolverOptions& o = ctx.options;
+  const TrustRegionOptions& t = o.trust_region;
+  const int n = model.n();
+  const double weight = phase1 ? 0.0 : 1.0;
+  double nu = phase1 ? 1.0 : t.initial_penalty;
+  double radius = t.initial_radius;
+
+  LinearizedLp lp(model, ctx.backend, /*elastic=*/true);
+  if (!lp.Load(x)) return {SolveStatus::kLpFailure, "loading the LP failed: " + lp.last_error()};
+  std::vector<double> lo(n), hi(n);
+  auto merit = [&](const EvaluatedPoint& p) { return weight * p.f + nu * model.L1Violation(p); };
+  Outcome outcome{SolveStatus::kIterationLimit, "iteration limit reached"};
+  const int max_iterations = o.termination.max_iterations;
+  for (int k = 1;; ++k) {
+    if (k > max_iterations) break;
+    if (ctx.TimeUp()) { outcome = {SolveStatus::kTimeLimit, "time limit reached"}; break; }
+    IterationRecord rec;
+    rec.iteration = ctx.next_iteration;
+    rec.phase1 = phase1;
+    rec.objective = rec.objective_after_reset = x.f;
+    const int lp_before = lp.solves(), it_before = lp.total_iterations();
+    BoxAround(model, x.x, radius, lo, hi);
+    const double h = model.L1Violation(x);
+    if (!lp.SetBox(lo, hi) || !lp.SetObjective(x.gradient, weight, nu)) {
+      outcome = {SolveStatus::kLpFailure, lp.last_error()};
+      break;
+    }
+    LpStatus status = lp.Solve(o.lp);
+    double lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : 0.0;
+    // Steering: ask the LP to remove at least a fraction of the linearised
+    // infeasibility that is removable inside this box.
+    if (status == LpStatus::kOptimal && lin_inf > 0.0 && !phase1) {
+      if (!lp.SetObjective(x.gradient, 0.0, 1.0)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
+      const LpStatus fs = lp.Solve(o.lp);
+      const double best_inf = fs == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
+      const double needed = t.steering_fraction * (h - best_inf);
+      while (h - lin_inf < needed && nu < t.max_penalty) {
+        nu = std::min(nu * 10.0, t.max_penalty);
+        if (!lp.SetObjective(x.gradient, weight, nu)) break;
+        status = lp.Solve(o.lp);
+        if (status != LpStatus::kOptimal) break;
+        lin_inf = lp.ElasticSum();
+      }
+      if (status == LpStatus::kOptimal && best_inf < lin_inf) {
+        // Re-solve with the final nu so the primal values are the penalty LP's.
+        if (!lp.SetObjective(x.gradient, weight, nu)) break;
+        status = lp.Solve(o.lp);
+        lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
+      } else if (status == LpStatus::kOptimal && fs == LpStatus::kOptimal) {
+        if (!lp.SetObjective(x.gradient, weight, nu)) break;
+        status = lp.Solve(o.lp);
+        lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
+      }
+    }
+    rec.lp_status = status;
+    rec.penalty = nu;
+    if (status != LpStatus::kOptimal) {
+      rec.lp_solves = lp.solves() - lp_before;
+      rec.lp_iterations = lp.total_iterations() - it_before;
+      (void)ctx.Record(rec, x);
+      ++ctx.next_iteration;
+      outcome = {SolveStatus::kLpFailure,
+                 std::string("trust-region LP ") + ToString(status) + ": " + lp.last_error()};
+      break;
+    }
+    EvaluatedPoint trial;
+    trial.x.assign(lp.x().begin(), lp.x().end());
+    double grad_d = 0.0;
+    for (int j = 0; j < n; ++j) grad_d += x.gradient[j] * (trial.x[j] - x.x[j]);
+    const double phi = merit(x);
+    const double pred = -weight * grad_d + nu * (h - lin_inf);
+    const double step = InfNormDiff(trial.x, x.x);
+    const double x_norm = InfNorm(x.x);
+    const bool feasible = model.IsFeasible(x);
+    rec.max_step_bound = radius;
+
+    // No predicted progress: x is stationary for the penalty model.
+    if (pred <= 1e-15 * (1.0 + std::abs(phi)) || step <= 1e-15 * (1.0 + x_norm)) {
+      rec.lp_solves = lp.solves() - lp_before;
+      rec.lp_iterations = lp.total_iterations() - it_before;
+      rec.accepted = false;
+      rec.feasible = feasible;
+      rec.max_violation = model.MaxViolation(x);
+      rec.note = "no predicted reduction";
+      (void)ctx.Record(rec, x);
+      ++ctx.next_iteration;
+      if (feasible) {
+        outcome = {SolveStatus::kConverged, "", !phase1};
+        if (phase1) outcome.stop_rule_met = false;
+      } else {
+        outcome = {SolveStatus::kInfeasibleProblem,
+                   "converged to a stationary point of the infeasibility (violation " +
+                       std::to_string(model.MaxViolation(x)) + ")"};
+      }
+      break;
+    }
+
+    bool accepted = false;
+    double ratio = -kInfinity;
+    if (model.EvaluateValues(trial)) ratio = (phi - merit(trial)) / pred;
+    if (ratio < t.accept_ratio && trial.has_values && model.L1Violation(trial) > 0.0) {
+      // Second-order correction: keep J(x_k) but take the row constants from
+      // the trial point, so the LP sees the curvature the step ran into.
+      EvaluatedPoint shifted = trial;
+      shifted.jacobian = x.jacobian;
+      if (lp.Relinearize(shifted) && lp.Solve(o.lp) == LpStatus::kOptimal) {
+        EvaluatedPoint corrected;
+        corrected.x.assign(lp.x().begin(), lp.x().end());
+        if (model.EvaluateValues(corrected)) {
+          const double r2 = (phi - merit(corrected)) / pred;
+          if (r2 >= t.accept_ratio && InfNormDiff(corrected.x, x.x) <= 2.0 * radius) {
+            trial = std::move(corrected);
+            ratio = r2;
+            rec.note = "second-order correction";
+          }
+        }
+      }
+      if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
+    }
+    accepted = ratio >= t.accept_ratio;
+    rec.ratio = std::isfinite(ratio) ? ratio : -1e300;
+    rec.accepted = accepted;
+    if (accepted) {
+      rec.step_norm = InfNormDiff(trial.x, x.x);
+      if (ratio >= t.grow_ratio && step >= 0.5 * radius)
+        radius = std::min(radius * t.grow_factor, t.max_radius);
+      else if (ratio < t.shrink_ratio)
+        radius = std::max(radius * t.shrink_factor, t.min_radius);
+      x = std::move(trial);
+      rec.objective = rec.objective_after_reset = x.f;
+      if (!phase1 && model.IsFeasible(x)) TryReset(ctx, x, rec, x.f);
+      if (!model.EvaluateDerivatives(x)) {
+        outcome = {SolveStatus::kEvaluationFailure, "derivatives failed at an accepted iterate"};
+        rec.lp_solves = lp.solves() - lp_before;
+        (void)ctx.Record(rec, x);
+        ++ctx.next_iteration;
+        break;
+      }
+      if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
+      ctx.OfferBest(x);
+    } else {
+      radius = std::max(t.shrink_factor * std::min(radius, step), 0.0);
+    }
+    rec.feasible = model.IsFeasible(x);
+    rec.max_violation = model.MaxViolation(x);
+    rec.lp_solves = lp.solves() - lp_before;
+    rec.lp_iterations = lp.total_iterations() - it_before;
+    if (!ctx.Record(rec, x)) {
+      ++ctx.next_iteration;
+      outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
+      break;
+    }
+    ++ctx.next_iteration;
+    if (phase1 && rec.feasible) { outcome = {SolveStatus::kConverged, "phase 1 found a feasible point"}; break; }
+    if (accepted && rec.feasible &&
+        rec.step_norm <= o.termination.step_tolerance * (1.0 + InfNorm(x.x))) {
+      outcome = {SolveStatus::kConverged, "", true};
+      break;
+    }
+    if (radius < t.min_radius) {
+      if (rec.feasible) {
+        outcome = {SolveStatus::kConverged, "trust radius below its minimum", true};
+      } else {
+        outcome = {SolveStatus::kInfeasibleProblem,
+                   "trust radius below its minimum at an infeasible point"};
+      }
+      break;
+    }
+  }
+  ctx.CountLp(lp);
+  return outcome;
+}
+
+}  // namespace slp::internal
