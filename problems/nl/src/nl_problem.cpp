@@ -1,0 +1,651 @@
+// slp/nl/nl_problem.cpp — NlProblem through the AMPL Solver Library.
+//
+// ASL's headers define many lower-case macros (n_var, filename, X0, real,
+// ...), so they are included last and this file refers to ASL's fields
+// through asl->i.*_ directly.
+#include "slp/nl/nl_problem.h"
+
+#include <cerrno>
+#include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <system_error>
+
+#include "arith.h"  // Arith_Kind_ASL (no lower-case macros)
+
+namespace slp::nl {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// ---------------------------------------------------------------------------
+// Header check. jac0dim() calls exit(1) on a malformed header (badints,
+// unknown format, bad sizes), so the ten header lines are checked here with
+// the same scanf formats before ASL reads anything. The sizes are also
+// checked against the file length so a corrupt count cannot make ASL
+// attempt a huge allocation (which would also exit).
+// ---------------------------------------------------------------------------
+struct Header {
+  int n_var = 0, n_con = 0, n_obj = 0, n_ranges = 0, n_eqn = 0, n_lcon = 0;
+  int nlc = 0, nlo = 0, n_cc = 0, nlcc = 0, ndcc = 0, nzlb = 0;
+  int nlnc = 0, lnc = 0;
+  int nlvc = 0, nlvo = 0, nlvb = -1;
+  int nwv = 0, nfunc = 0, arith = 0, flags = 0;
+  int nbv = 0, niv = 0, nlvbi = 0, nlvci = 0, nlvoi = 0;
+  long nzc = 0, nzo = 0;
+  int maxrow = 0, maxcol = 0;
+  int comb = 0, comc = 0, como = 0, comc1 = 0, como1 = 0;
+  // Summaries used after asl.h's macros are in force.
+  int logical_rows = 0;
+  int complementarities = 0;
+};
+
+[[noreturn]] void HeaderError(const std::string& path, int line,
+                              const std::string& what) {
+  throw NlError(path + ": not a valid AMPL .nl file (header line " +
+                std::to_string(line) + ": " + what + ")");
+}
+
+Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw NlError(path + ": cannot open for reading");
+  Header h;
+  std::string line;
+  int line_no = 0;
+  auto next = [&]() -> const char* {
+    ++line_no;
+    if (!std::getline(in, line)) {
+      HeaderError(path, line_no, "file ends inside the 10-line header");
+    }
+    while (!line.empty() && (line.back() == '\r')) line.pop_back();
+    return line.c_str();
+  };
+  auto need = [&](int got, int wanted) {
+    if (got < wanted) {
+      HeaderError(path, line_no,
+                  "expected " + std::to_string(wanted) + " integers, got " +
+                      std::to_string(got < 0 ? 0 : got));
+    }
+  };
+
+  const char* s = next();
+  if (std::strchr("gGbBhHzZ", s[0]) == nullptr || s[0] == '\0') {
+    HeaderError(path, 1,
+                "must start with 'g' (text) or 'b' (binary), found " +
+                    (s[0] ? std::string("'") + s[0] + "'"
+                          : std::string("an empty line")));
+  }
+  {
+    char* end = nullptr;
+    errno = 0;
+    long k = std::strtol(s + 1, &end, 10);
+    if (errno != 0 || k < 0 || k > 9) {
+      HeaderError(path, 1, "option count must be 0..9");
+    }
+  }
+  s = next();
+  need(std::sscanf(s, " %d %d %d %d %d %d", &h.n_var, &h.n_con, &h.n_obj,
+                   &h.n_ranges, &h.n_eqn, &h.n_lcon),
+       3);
+  s = next();
+  need(std::sscanf(s, " %d %d %d %d %d %d", &h.nlc, &h.nlo, &h.n_cc, &h.nlcc,
+                   &h.ndcc, &h.nzlb),
+       2);
+  s = next();
+  need(std::sscanf(s, " %d %d", &h.nlnc, &h.lnc), 2);
+  s = next();
+  need(std::sscanf(s, " %d %d %d", &h.nlvc, &h.nlvo, &h.nlvb), 2);
+  s = next();
+  int k = std::sscanf(s, " %d %d %d %d", &h.nwv, &h.nfunc, &h.arith, &h.flags);
+  need(k, 2);
+  if (k >= 3 && h.arith != 0 && h.arith != Arith_Kind_ASL &&
+      h.arith + Arith_Kind_ASL != 3) {
+    HeaderError(path, line_no, "unrecognised arithmetic kind " +
+                                   std::to_string(h.arith));
+  }
+  s = next();
+  if (h.nlvb < 0) {
+    need(std::sscanf(s, " %d %d", &h.nbv, &h.niv), 2);
+  } else {
+    need(std::sscanf(s, " %d %d %d %d %d", &h.nbv, &h.niv, &h.nlvbi, &h.nlvci,
+                     &h.nlvoi),
+         5);
+  }
+  s = next();
+  need(std::sscanf(s, " %ld %ld", &h.nzc, &h.nzo), 2);
+  s = next();
+  need(std::sscanf(s, " %d %d", &h.maxrow, &h.maxcol), 2);
+  s = next();
+  need(std::sscanf(s, " %d %d %d %d %d", &h.comb, &h.comc, &h.como, &h.comc1,
+                   &h.como1),
+       5);
+
+  // Consistency: ASL trusts these counts; a corrupt value could make it
+  // index out of range or allocate absurd amounts.
+  auto bad = [&](const std::string& what) {
+    throw NlError(path + ": not a valid AMPL .nl file (inconsistent header: " +
+                  what + ")");
+  };
+  const auto size = static_cast<long double>(file_size);
+  if (h.n_var <= 0) bad("number of variables must be positive");
+  if (h.n_con < 0 || h.n_obj < 0) bad("negative row or objective count");
+  if (h.n_lcon < 0 || h.n_ranges < 0) bad("negative count");
+  if (h.nlc < 0 || h.nlc > h.n_con) bad("nonlinear rows exceed rows");
+  if (h.nlo < 0 || h.nlo > h.n_obj) bad("nonlinear objectives exceed objectives");
+  if (h.n_cc < 0 || h.nlcc < 0) bad("negative complementarity count");
+  if (h.nlnc < 0 || h.lnc < 0 || h.nlnc + h.lnc > h.n_con) bad("network rows");
+  if (h.nlvc < 0 || h.nlvo < 0 || h.nlvc > h.n_var || h.nlvo > h.n_var) {
+    bad("nonlinear variables exceed variables");
+  }
+  if (h.nlvb > h.nlvc || h.nlvb > h.nlvo) bad("nonlinear variable counts");
+  if (h.nwv < 0 || h.nfunc < 0) bad("negative count");
+  if (h.nbv < 0 || h.niv < 0 || h.nlvbi < 0 || h.nlvci < 0 || h.nlvoi < 0 ||
+      static_cast<long>(h.nbv) + h.niv + h.nlvbi + h.nlvci + h.nlvoi >
+          h.n_var) {
+    bad("integer variable counts");
+  }
+  if (h.nzc < 0 || h.nzo < 0) bad("negative nonzero count");
+  if (static_cast<long double>(h.nzc) >
+      static_cast<long double>(h.n_var) * h.n_con) {
+    bad("more Jacobian nonzeros than entries");
+  }
+  if (static_cast<long double>(h.nzo) >
+      static_cast<long double>(h.n_var) * h.n_obj) {
+    bad("more gradient nonzeros than entries");
+  }
+  if (h.comb < 0 || h.comc < 0 || h.como < 0 || h.comc1 < 0 || h.como1 < 0) {
+    bad("negative common-expression count");
+  }
+  if (h.maxrow < 0 || h.maxcol < 0) bad("negative name length");
+  // Each variable, row, nonzero and common expression takes at least one
+  // byte of the file in either format.
+  const long double items = static_cast<long double>(h.n_var) + h.n_con +
+                            h.n_obj + h.nzc + h.nzo + h.comb + h.comc +
+                            h.como + h.comc1 + h.como1;
+  if (items > size) {
+    throw NlError(path + ": truncated or corrupt AMPL .nl file (the header "
+                  "declares more data than the file holds)");
+  }
+  h.logical_rows = h.n_lcon;
+  h.complementarities = h.n_cc + h.nlcc;
+  return h;
+}
+
+std::string StemOf(const std::string& stub) {
+  return fs::path(stub).filename().string();
+}
+
+}  // namespace
+}  // namespace slp::nl
+
+// ASL's headers come after the code above: they define lower-case macros
+// (n_var, nlc, filename, exit, ...) that would rewrite it.
+// clang-format off
+#include "asl.h"
+#include "nlp.h"  // ASL_fg: expression trees, to check every segment arrived
+// clang-format on
+
+namespace slp::nl {
+namespace {
+
+// ---------------------------------------------------------------------------
+// ASL calls guarded by setjmp. Only C data lives in these frames, so the
+// longjmp from inside ASL skips no C++ destructor.
+// ---------------------------------------------------------------------------
+FILE* GuardedJac0dim(ASL* asl, const char* stub, int* error) {
+  Jmp_buf jb;
+  asl->i.err_jmp_ = &jb;
+  asl->i.return_nofile_ = 1;
+  if (int rc = setjmp(jb.jb); rc != 0) {
+    asl->i.err_jmp_ = nullptr;
+    *error = rc;
+    return nullptr;
+  }
+  FILE* nl = jac0dim_ASL(asl, stub, static_cast<ftnlen>(std::strlen(stub)));
+  asl->i.err_jmp_ = nullptr;
+  *error = 0;
+  return nl;
+}
+
+int GuardedFgRead(ASL* asl, FILE* nl) {
+  Jmp_buf jb;
+  // fg_read installs its own err_jmp when ASL_return_read_err is set; this
+  // one catches anything outside that window (err_jmp1 path as well).
+  asl->i.err_jmp1_ = &jb;
+  if (int rc = setjmp(jb.jb); rc != 0) {
+    asl->i.err_jmp1_ = nullptr;
+    asl->i.err_jmp_ = nullptr;
+    return rc > 0 ? rc : ASL_readerr_corrupt;
+  }
+  int rc = fg_read_ASL(asl, nl, ASL_return_read_err);
+  asl->i.err_jmp1_ = nullptr;
+  asl->i.err_jmp_ = nullptr;
+  return rc;
+}
+
+/// Redirects ASL's Stderr into memory while alive.
+class StderrCapture {
+ public:
+  StderrCapture() {
+    mem_ = open_memstream(&buf_, &len_);
+    if (mem_ != nullptr) {
+      saved_ = Stderr;
+      Stderr = mem_;
+    }
+  }
+  ~StderrCapture() { Release(); }
+  StderrCapture(const StderrCapture&) = delete;
+  StderrCapture& operator=(const StderrCapture&) = delete;
+  /// Restores Stderr and returns what ASL printed (trimmed).
+  std::string Release() {
+    if (mem_ != nullptr) {
+      Stderr = saved_;
+      std::fclose(mem_);
+      mem_ = nullptr;
+      text_.assign(buf_ != nullptr ? buf_ : "", len_);
+      std::free(buf_);
+      buf_ = nullptr;
+      while (!text_.empty() &&
+             (text_.back() == '\n' || text_.back() == ' ' ||
+              text_.back() == '\t')) {
+        text_.pop_back();
+      }
+    }
+    return text_;
+  }
+
+ private:
+  FILE* mem_ = nullptr;
+  FILE* saved_ = nullptr;
+  char* buf_ = nullptr;
+  size_t len_ = 0;
+  std::string text_;
+};
+
+const char* ReadErrorName(int rc) {
+  switch (rc) {
+    // 1 is also what exit_ASL() passes for every parse error (the file was
+    // opened by then), so it does not mean ASL_readerr_nofile here.
+    case ASL_readerr_nonlin: return "model involves nonlinearities";
+    case ASL_readerr_argerr: return "user-defined function with bad arguments";
+    case ASL_readerr_unavail: return "user-defined function not available";
+    case ASL_readerr_corrupt: return "corrupt .nl file";
+    case ASL_readerr_bug: return "bug in the .nl reader";
+    case ASL_readerr_CLP: return "logical constraints are not supported";
+    default: return "truncated or corrupt .nl file";
+  }
+}
+
+double MapBound(double v) {
+  if (std::isnan(v)) return v;
+  if (v >= Infinity || v >= 1e300) return kInfinity;
+  if (v <= negInfinity || v <= -1e300) return -kInfinity;
+  return v;
+}
+
+bool AllFinite(std::span<const double> v) {
+  for (double d : v) {
+    if (!std::isfinite(d)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+struct NlProblem::Impl {
+  ASL* asl = nullptr;
+  mutable std::vector<double> xbuf;  // ASL takes non-const real*
+  ~Impl() {
+    if (asl != nullptr) ASL_free(&asl);
+  }
+  ASL* Use(std::span<const double> x) const {
+    cur_ASL = asl;
+    xbuf.assign(x.begin(), x.end());
+    return asl;
+  }
+};
+
+NlProblem::NlProblem(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  // ---- locate and check the file --------------------------------------------
+  std::error_code ec;
+  std::string file = path;
+  if (!fs::exists(file, ec) && fs::exists(file + ".nl", ec)) file += ".nl";
+  if (!fs::exists(file, ec)) {
+    throw NlError(path + ": no such file");
+  }
+  if (!fs::is_regular_file(file, ec)) {
+    throw NlError(file + ": not a regular file");
+  }
+  if (!EndsWith(file, ".nl")) {
+    throw NlError(file + ": an AMPL model file name must end in \".nl\"");
+  }
+  {
+    std::ifstream probe(file, std::ios::binary);
+    if (!probe) throw NlError(file + ": cannot open for reading");
+  }
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec) throw NlError(file + ": cannot determine file size");
+  if (size == 0) throw NlError(file + ": empty file, not an AMPL .nl model");
+  const Header header = CheckHeader(file, size);
+  if (header.logical_rows > 0) {
+    throw NlError(file + ": logical constraints are not supported");
+  }
+  if (header.complementarities > 0) {
+    throw NlError(file + ": complementarity constraints are not supported");
+  }
+
+  path_ = file;
+  stub_ = file.substr(0, file.size() - 3);
+  name_ = StemOf(stub_);
+
+  // ---- read through ASL -----------------------------------------------------
+  ASL* asl = ASL_alloc(ASL_read_fg);
+  if (asl == nullptr) throw NlError(file + ": ASL_alloc failed");
+  impl_->asl = asl;
+  StderrCapture capture;
+  int jerr = 0;
+  FILE* nl = GuardedJac0dim(asl, file.c_str(), &jerr);
+  if (nl == nullptr) {
+    std::string msg = capture.Release();
+    throw NlError(file + ": ASL could not read the header" +
+                  (msg.empty() ? std::string() : ": " + msg));
+  }
+  asl->i.want_xpi0_ = 1 | 4;  // X0 (and havex0) if the model has a guess
+  // Bounds arrays pre-filled with NaN: a file that ends before its 'b' or
+  // 'r' segment leaves NaN behind, which is reported below (ASL itself
+  // accepts such a file and leaves the bounds uninitialised).
+  {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const int nv = asl->i.n_var_;
+    const int nc = asl->i.n_con_ > 0 ? asl->i.n_con_ : 1;
+    auto* lv = static_cast<double*>(M1alloc_ASL(&asl->i, 2 * sizeof(double) * nv));
+    auto* lr = static_cast<double*>(M1alloc_ASL(&asl->i, 2 * sizeof(double) * nc));
+    std::fill(lv, lv + 2 * nv, nan);
+    std::fill(lr, lr + 2 * nc, nan);
+    asl->i.LUv_ = lv;
+    asl->i.LUrhs_ = lr;
+  }
+  const int rc = GuardedFgRead(asl, nl);
+  std::string asl_message = capture.Release();
+  if (rc != 0) {
+    throw NlError(file + ": " + ReadErrorName(rc) +
+                  (asl_message.empty() ? std::string()
+                                       : " (ASL: " + asl_message + ")"));
+  }
+
+  // ---- check that every part of the model arrived ---------------------------
+  // ASL accepts a file that ends at a segment boundary and leaves the
+  // missing expressions null; evaluating those would crash.
+  {
+    auto* fg = reinterpret_cast<ASL_fg*>(asl);
+    auto incomplete = [&](const std::string& what) {
+      throw NlError(file + ": truncated or corrupt AMPL .nl file (" + what +
+                    " missing)");
+    };
+    for (int i = 0; i < asl->i.n_con_; ++i) {
+      if (fg->I.con_de_ == nullptr || fg->I.con_de_[i].e == nullptr) {
+        incomplete("constraint " + std::to_string(i) + " expression");
+      }
+    }
+    for (int i = 0; i < asl->i.n_obj_; ++i) {
+      if (fg->I.obj_de_ == nullptr || fg->I.obj_de_[i].e == nullptr) {
+        incomplete("objective " + std::to_string(i) + " expression");
+      }
+    }
+    for (int i = 0; i < asl->i.ncom0_; ++i) {
+      if (fg->I.cexps_ == nullptr || fg->I.cexps_[i].e == nullptr) {
+        incomplete("defined variable " + std::to_string(i));
+      }
+    }
+    for (int i = 0; i < asl->i.ncom1_; ++i) {
+      if (fg->I.cexps1_ == nullptr || fg->I.cexps1_[i].e == nullptr) {
+        incomplete("defined variable " + std::to_string(asl->i.ncom0_ + i));
+      }
+    }
+    long gradient_entries = 0;
+    for (int i = 0; i < asl->i.n_obj_; ++i) {
+      for (ograd* og = asl->i.Ograd_[i]; og != nullptr; og = og->next) {
+        if (og->varno < 0 || og->varno >= asl->i.n_var_) {
+          incomplete("valid objective gradient");
+        }
+        ++gradient_entries;
+      }
+    }
+    if (gradient_entries != asl->i.nzo_) incomplete("objective gradient ('G') data");
+  }
+
+  // ---- copy the model data ----------------------------------------------------
+  n_ = asl->i.n_var_;
+  m_ = asl->i.n_con_;
+  nlc_ = asl->i.nlc_;
+  nlo_ = asl->i.nlo_;
+  has_objective_ = asl->i.n_obj_ > 0;
+  maximize_ = has_objective_ && asl->i.objtype_ != nullptr &&
+              asl->i.objtype_[0] != 0;
+  integer_variables_ = asl->i.nbv_ + asl->i.niv_ + asl->i.nlvbi_ +
+                       asl->i.nlvci_ + asl->i.nlvoi_;
+
+  auto copy_bounds = [](int count, const double* lu, const double* u,
+                        std::vector<double>& lower, std::vector<double>& upper) {
+    lower.resize(count);
+    upper.resize(count);
+    for (int i = 0; i < count; ++i) {
+      if (u != nullptr) {
+        lower[i] = MapBound(lu[i]);
+        upper[i] = MapBound(u[i]);
+      } else {
+        lower[i] = MapBound(lu[2 * i]);
+        upper[i] = MapBound(lu[2 * i + 1]);
+      }
+    }
+  };
+  if (asl->i.LUv_ == nullptr || (m_ > 0 && asl->i.LUrhs_ == nullptr)) {
+    throw NlError(file + ": ASL returned no bounds");
+  }
+  copy_bounds(n_, asl->i.LUv_, asl->i.Uvx_, x_lower_, x_upper_);
+  copy_bounds(m_, asl->i.LUrhs_, asl->i.Urhsx_, g_lower_, g_upper_);
+  for (int j = 0; j < n_; ++j) {
+    if (std::isnan(x_lower_[j]) || std::isnan(x_upper_[j])) {
+      throw NlError(file + ": truncated or corrupt AMPL .nl file (bounds of "
+                    "variable " + std::to_string(j) + " missing or NaN)");
+    }
+  }
+  for (int i = 0; i < m_; ++i) {
+    if (std::isnan(g_lower_[i]) || std::isnan(g_upper_[i])) {
+      throw NlError(file + ": truncated or corrupt AMPL .nl file (bounds of "
+                    "row " + std::to_string(i) + " missing or NaN)");
+    }
+  }
+
+  x0_.assign(n_, 0.0);
+  has_x0_ = asl->i.X0_ != nullptr;
+  if (has_x0_) {
+    for (int j = 0; j < n_; ++j) x0_[j] = asl->i.X0_[j];
+  }
+
+  // Jacobian structure: entry cg->goff of jacval's output is (row i,
+  // column cg->varno).
+  const long nz = asl->i.nzc_;
+  structure_.rows.assign(nz, -1);
+  structure_.cols.assign(nz, -1);
+  for (int i = 0; i < m_; ++i) {
+    for (cgrad* cg = asl->i.Cgrad_[i]; cg != nullptr; cg = cg->next) {
+      if (cg->goff < 0 || cg->goff >= nz || cg->varno < 0 ||
+          cg->varno >= n_ || structure_.rows[cg->goff] != -1) {
+        throw NlError(file + ": corrupt Jacobian structure");
+      }
+      structure_.rows[cg->goff] = i;
+      structure_.cols[cg->goff] = static_cast<int>(cg->varno);
+    }
+  }
+  for (long k = 0; k < nz; ++k) {
+    if (structure_.rows[k] < 0) {
+      throw NlError(file + ": corrupt Jacobian structure (unfilled entry)");
+    }
+  }
+  impl_->xbuf.resize(n_);
+}
+
+NlProblem::~NlProblem() = default;
+
+void NlProblem::variable_bounds(std::span<double> lower,
+                                std::span<double> upper) const {
+  std::copy(x_lower_.begin(), x_lower_.end(), lower.begin());
+  std::copy(x_upper_.begin(), x_upper_.end(), upper.begin());
+}
+
+void NlProblem::constraint_bounds(std::span<double> lower,
+                                  std::span<double> upper) const {
+  std::copy(g_lower_.begin(), g_lower_.end(), lower.begin());
+  std::copy(g_upper_.begin(), g_upper_.end(), upper.begin());
+}
+
+bool NlProblem::start_point(std::span<double> x) const {
+  std::copy(x0_.begin(), x0_.end(), x.begin());
+  return true;
+}
+
+bool NlProblem::constraint_is_linear(int row) const { return row >= nlc_; }
+
+bool NlProblem::objective_is_linear() const { return nlo_ == 0; }
+
+int NlProblem::num_equality_constraints() const {
+  int count = 0;
+  for (int i = 0; i < m_; ++i) count += g_lower_[i] == g_upper_[i];
+  return count;
+}
+
+int NlProblem::num_ranged_constraints() const {
+  int count = 0;
+  for (int i = 0; i < m_; ++i) {
+    count += std::isfinite(g_lower_[i]) && std::isfinite(g_upper_[i]) &&
+             g_lower_[i] < g_upper_[i];
+  }
+  return count;
+}
+
+EvalStatus NlProblem::objective(std::span<const double> x, double& f) const {
+  if (!has_objective_) {
+    f = 0.0;
+    return EvalStatus::kOk;
+  }
+  ASL* asl = impl_->Use(x);
+  fint nerror = 0;
+  double value = asl->p.Objval(asl, 0, impl_->xbuf.data(), &nerror);
+  if (nerror != 0 || !std::isfinite(value)) return EvalStatus::kFailed;
+  f = maximize_ ? -value : value;
+  return EvalStatus::kOk;
+}
+
+EvalStatus NlProblem::objective_gradient(std::span<const double> x,
+                                         std::span<double> gradient) const {
+  std::fill(gradient.begin(), gradient.begin() + n_, 0.0);
+  if (!has_objective_) return EvalStatus::kOk;
+  ASL* asl = impl_->Use(x);
+  fint nerror = 0;
+  asl->p.Objgrd(asl, 0, impl_->xbuf.data(), gradient.data(), &nerror);
+  if (nerror != 0) return EvalStatus::kFailed;
+  if (maximize_) {
+    for (int j = 0; j < n_; ++j) gradient[j] = -gradient[j];
+  }
+  return AllFinite(gradient.first(n_)) ? EvalStatus::kOk : EvalStatus::kFailed;
+}
+
+EvalStatus NlProblem::constraints(std::span<const double> x,
+                                  std::span<double> g) const {
+  if (m_ == 0) return EvalStatus::kOk;
+  ASL* asl = impl_->Use(x);
+  fint nerror = 0;
+  asl->p.Conval(asl, impl_->xbuf.data(), g.data(), &nerror);
+  if (nerror != 0) return EvalStatus::kFailed;
+  return AllFinite(g.first(m_)) ? EvalStatus::kOk : EvalStatus::kFailed;
+}
+
+SparsityPattern NlProblem::jacobian_structure() const { return structure_; }
+
+EvalStatus NlProblem::jacobian_values(std::span<const double> x,
+                                      std::span<double> values) const {
+  if (structure_.size() == 0) return EvalStatus::kOk;
+  ASL* asl = impl_->Use(x);
+  fint nerror = 0;
+  asl->p.Jacval(asl, impl_->xbuf.data(), values.data(), &nerror);
+  if (nerror != 0) return EvalStatus::kFailed;
+  return AllFinite(values.first(structure_.size())) ? EvalStatus::kOk
+                                                    : EvalStatus::kFailed;
+}
+
+std::string NlProblem::variable_name(int j) const {
+  ASL* asl = impl_->asl;
+  if (asl->i.maxcolnamelen_ > 0) {
+    cur_ASL = asl;
+    if (const char* s = var_name_ASL(asl, j)) return s;
+  }
+  std::string fallback = "x";  // as Problem::variable_name (which trips a
+  fallback += std::to_string(j);  // GCC 12 -Wrestrict false positive here)
+  return fallback;
+}
+
+std::string NlProblem::constraint_name(int i) const {
+  ASL* asl = impl_->asl;
+  if (asl->i.maxrownamelen_ > 0) {
+    cur_ASL = asl;
+    if (const char* s = con_name_ASL(asl, i)) return s;
+  }
+  std::string fallback = "g";
+  fallback += std::to_string(i);
+  return fallback;
+}
+
+void NlProblem::WriteSolution(const std::string& message,
+                              std::span<const double> x,
+                              std::span<const double> y, int result_code,
+                              const std::string& sol_path) const {
+  if (!x.empty() && static_cast<int>(x.size()) != n_) {
+    throw NlError("WriteSolution: x has " + std::to_string(x.size()) +
+                  " entries, the model has " + std::to_string(n_));
+  }
+  if (!y.empty() && static_cast<int>(y.size()) != m_) {
+    throw NlError("WriteSolution: y has " + std::to_string(y.size()) +
+                  " entries, the model has " + std::to_string(m_) + " rows");
+  }
+  // Non-finite numbers cannot be read back by AMPL: write 0 instead.
+  std::vector<double> xs(x.begin(), x.end());
+  std::vector<double> ys(y.begin(), y.end());
+  for (double& v : xs) {
+    if (!std::isfinite(v)) v = 0.0;
+  }
+  for (double& v : ys) {
+    if (!std::isfinite(v)) v = 0.0;
+  }
+  const std::string target = sol_path.empty() ? DefaultSolutionPath() : sol_path;
+  ASL* asl = impl_->asl;
+  cur_ASL = asl;
+  asl->p.solve_code_ = result_code;
+  const int saved_amplflag = asl->i.amplflag_;
+  asl->i.amplflag_ = 1;  // the caller prints the message itself
+  StderrCapture capture;
+  const int rc = write_solf_ASL(asl, message.c_str(),
+                                xs.empty() ? nullptr : xs.data(),
+                                ys.empty() ? nullptr : ys.data(), nullptr,
+                                target.c_str());
+  asl->i.amplflag_ = saved_amplflag;
+  std::string msg = capture.Release();
+  if (rc != 0) {
+    throw NlError(target + ": cannot write the solution file" +
+                  (msg.empty() ? std::string() : " (" + msg + ")"));
+  }
+}
+
+}  // namespace slp::nl
