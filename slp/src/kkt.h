@@ -29,9 +29,18 @@ struct KktEstimate {
   std::vector<double> z;  ///< Column multipliers, length n.
 };
 
-/// p must have values and derivatives. lp_y (length m) and lp_z (length n)
-/// may be empty when no valid LP duals are at hand. active_tolerance is the
-/// slack (relative to 1 + |bound|) below which a row or column counts active.
+/// p must have values and derivatives (otherwise the residuals stay NaN,
+/// i.e. not computed, and y, z are zero). lp_y (length m) and lp_z (length n)
+/// may both be empty when no LP duals are at hand; lp_z alone may be empty,
+/// and z is then taken from the residual on the active columns. The duals
+/// must be for the objective grad f itself (divide by any objective weight)
+/// and for the x columns only (no elastic columns), in the c = A^T y + d
+/// convention. |multipliers| below 1e-14 * max(1, ||grad f||_inf) count as
+/// zero. active_tolerance is the |slack| (relative to 1 + |bound|) below
+/// which a row or column counts active. The least-squares estimate ignores
+/// signs: a wrong-signed multiplier shows up in stationarity.
+/// Cost: O(n + m + nnz) plus one SPQR factorisation of the
+/// (#free columns) x (#active rows) matrix on the least-squares path.
 [[nodiscard]] KktEstimate ComputeKkt(const NlpModel& model,
                                      const EvaluatedPoint& p,
                                      std::span<const double> lp_y,

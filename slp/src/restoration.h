@@ -19,8 +19,13 @@ struct RestorationOptions {
 };
 
 /// Tries to move `trial` (values present) onto the feasible set. On success
-/// returns true with trial updated (values evaluated, feasible); on failure
-/// returns false and leaves trial as it was.
+/// returns true with trial updated (values evaluated, feasible; derivatives
+/// NOT evaluated, has_derivatives == false); on failure returns false and
+/// leaves trial as it was. Returns false at once when no row is violated
+/// (nothing to restore), when more than max_rows rows are, or when a row is
+/// violated by more than max_violation * (1 + |bound|). Derivatives present
+/// in trial are reused for the first step. Gives up early when an
+/// evaluation fails or the l1 row violation does not decrease.
 [[nodiscard]] bool RestoreFeasibility(const NlpModel& model,
                                       EvaluatedPoint& trial,
                                       const RestorationOptions& options);
