@@ -110,8 +110,11 @@ int ShrinkAfterFailure(const SolveContext& ctx, const EvaluatedPoint& x,
   int count = 0;
   for (int i : violated) {
     for (int e = model.row_entry_start()[i]; e < model.row_entry_start()[i + 1]; ++e) {
-      const int j = model.pattern().cols[model.row_entries()[e]];
-      if (done[j]) continue;
+      const int k = model.row_entries()[e];
+      const int j = model.pattern().cols[k];
+      // A structural entry whose derivative is 0 here does not "appear" in
+      // the row at this point; the paper halves only variables that do.
+      if (done[j] || x.jacobian[k] == 0.0) continue;
       done[j] = 1;
       count += sb.ShrinkMoved(j, trial.x[j] - x.x[j]);
     }
@@ -125,9 +128,12 @@ int ShrinkAfterFailure(const SolveContext& ctx, const EvaluatedPoint& x,
 bool TryRestoration(const SolveContext& ctx, EvaluatedPoint& trial, double f_current) {
   if (!ctx.options.restoration || !trial.has_values) return false;
   RestorationOptions ro;
-  if (!RestoreFeasibility(ctx.model, trial, ro)) return false;
+  EvaluatedPoint restored = trial;
+  if (!RestoreFeasibility(ctx.model, restored, ro)) return false;
   const double slack = ctx.options.objective_increase_tolerance * (1.0 + std::abs(f_current));
-  return trial.f <= f_current + slack;
+  if (restored.f > f_current + slack) return false;
+  trial = std::move(restored);
+  return true;
 }
 
 }  // namespace

@@ -140,8 +140,8 @@ struct TerminationOptions {
   double objective_tolerance = 1e-10;
   /// ... and infinity-norm step (relative to 1 + |x|) below this.
   double step_tolerance = 1e-9;
-  /// Tolerance on the scaled KKT residuals (trust region; certificate).
-  double kkt_tolerance = 1e-8;
+  /// Tolerance on the scaled KKT residuals that kConverged requires.
+  double kkt_tolerance = 1e-6;
   int max_iterations = 500;                  ///< Iteration limit.
   double time_limit = 1e30;                  ///< Wall seconds.
 };

@@ -1,0 +1,319 @@
+// engine_test.cpp — MAP, DAPA and the shared machinery on small NLPs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "slp/solver.h"
+#include "test_problems.h"
+
+namespace slp {
+namespace {
+
+using testing::SmallProblem;
+
+SolverOptions Options(Algorithm a) {
+  SolverOptions o;
+  o.algorithm = a;
+  o.termination.rule = StopRule::kTolerance;
+  o.termination.max_iterations = 300;
+  return o;
+}
+
+// A feasible-point scheme that lands on a convex curved boundary can only
+// crawl along it: every point of the tangent beyond x_k is infeasible. The
+// paper's remedy is its reset; the general one is Gauss-Newton restoration.
+TEST(Map, StallsOnCurvedConstraintWithoutRestoration) {
+  SmallProblem p = testing::Disk();
+  SolverOptions o = Options(Algorithm::kMap);
+  o.map.initial_step = 0.5;
+  o.termination.max_iterations = 100;
+  SolveResult r = Solve(p, o);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_NE(r.status, SolveStatus::kConverged);
+  EXPECT_GT(r.objective, -std::sqrt(2.0) + 1e-4);
+  EXPECT_GT(r.kkt.stationarity, 1e-3);
+}
+
+TEST(Map, ConvergesOnCurvedConstraint) {
+  SmallProblem p = testing::Disk();
+  SolverOptions o = Options(Algorithm::kMap);
+  o.map.initial_step = 0.5;
+  o.restoration = true;
+  SolveResult r = Solve(p, o);
+  ASSERT_TRUE(r.feasible) << r.FullReport();
+  EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-6) << r.FullReport();
+  EXPECT_NEAR(r.x[0], 1 / std::sqrt(2.0), 1e-4);
+  EXPECT_LE(r.max_violation, 2e-9);  // 1e-9 absolute + 1e-9 relative
+}
+
+TEST(Dapa, ConvergesOnCurvedConstraint) {
+  SmallProblem p = testing::Disk();
+  SolverOptions o = Options(Algorithm::kDapa);
+  o.restoration = true;
+  SolveResult r = Solve(p, o);
+  ASSERT_TRUE(r.feasible) << r.FullReport();
+  EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-6) << r.FullReport();
+  EXPECT_GT(r.contractions, 0);
+}
+
+// (1, 1) is a tangent point of the hyperbola, not a vertex: first-order
+// methods reach it with stationarity ~ sqrt(objective gap).
+TEST(Map, ConvergesToTangentPointOfCurvedRow) {
+  SmallProblem p = testing::Hyperbola();
+  SolverOptions o = Options(Algorithm::kMap);
+  o.map.initial_step = 1.0;
+  o.restoration = true;
+  o.termination.kkt_tolerance = 1e-4;
+  SolveResult r = Solve(p, o);
+  ASSERT_TRUE(r.feasible) << r.FullReport();
+  EXPECT_NEAR(r.objective, 2.0, 1e-6) << r.FullReport();
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_LE(r.kkt.stationarity, 1e-4);
+}
+
+TEST(Dapa, ConvergesToTangentPointOfCurvedRow) {
+  SmallProblem p = testing::Hyperbola();
+  SolverOptions o = Options(Algorithm::kDapa);
+  o.restoration = true;
+  o.termination.kkt_tolerance = 1e-4;
+  SolveResult r = Solve(p, o);
+  ASSERT_TRUE(r.feasible) << r.FullReport();
+  EXPECT_NEAR(r.objective, 2.0, 1e-6) << r.FullReport();
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+}
+
+TEST(Dapa, CountsContractions) {
+  // From (0,0) the first LP ignores the disk (zero row gradient) and lands
+  // on the corner (2,2); |(2,2)| (2/3)^c <= 1 first holds for c = 3.
+  SmallProblem p = testing::Disk();
+  SolverOptions o = Options(Algorithm::kDapa);
+  o.termination.max_iterations = 1;
+  SolveResult r = Solve(p, o);
+  ASSERT_EQ(r.history.size(), 2u);
+  EXPECT_EQ(r.history[1].contractions, 3);
+  EXPECT_NEAR(r.history[1].objective, -4.0 * std::pow(2.0 / 3.0, 3), 1e-12);
+  EXPECT_EQ(r.status, SolveStatus::kIterationLimit);
+  EXPECT_TRUE(r.feasible);
+}
+
+TEST(Map, HalvesOnlyViolatedRowVariablesInTheirDirection) {
+  // Two independent disks: x0^2 + x1^2 <= 1 and (x2)^2 <= 1 with a big
+  // step for x2 that lands feasible and x0, x1 infeasible.
+  SmallProblem p;
+  p.n = 3;
+  p.xl = {-5, -5, -5};
+  p.xu = {5, 5, 5};
+  p.x0 = {0.5, 0.5, 0.0};
+  p.linear_objective = true;
+  p.f = [](auto x) { return -x[0] - 0.5 * x[1] - x[2]; };
+  p.df = [](auto, auto d) { d[0] = -1; d[1] = -0.5; d[2] = -1; };
+  p.g = {[](auto x) { return x[0] * x[0] + x[1] * x[1]; }, [](auto x) { return x[2]; }};
+  p.dg = {[](auto x, auto d) { d[0] = 2 * x[0]; d[1] = 2 * x[1]; d[2] = 0; },
+          [](auto, auto d) { d[0] = 0; d[1] = 0; d[2] = 1; }};
+  p.gl = {-kInfinity, -kInfinity};
+  p.gu = {1.0, 1.0};
+  p.linear = {false, true};
+  SolverOptions o = Options(Algorithm::kMap);
+  o.map.initial_step = 1.0;
+  o.termination.max_iterations = 1;
+  o.map.halving = HalvingPolicy::kViolatedRows;
+  // The first LP (linearised disk x0 + x1 <= 1.5, box +-1) goes to
+  // x = (1.5, 0, 1): outside the disk; x2 = 1 satisfies its own row.
+  SolveResult r = Solve(p, o);
+  ASSERT_EQ(r.history.size(), 2u);
+  EXPECT_FALSE(r.history[1].accepted);
+  // Only x0(+) and x1(-) were halved: 2 bounds; x2 is in no violated row.
+  EXPECT_EQ(r.history[1].bounds_shrunk, 2);
+
+  o.map.halving = HalvingPolicy::kAllVariables;
+  SolveResult all = Solve(p, o);
+  ASSERT_EQ(all.history.size(), 2u);
+  EXPECT_EQ(all.history[1].bounds_shrunk, 6);
+}
+
+TEST(Map, RecordsOneEntryPerIteration) {
+  SmallProblem p = testing::Disk();
+  SolverOptions o = Options(Algorithm::kMap);
+  o.map.initial_step = 0.5;
+  SolveResult r = Solve(p, o);
+  ASSERT_EQ(static_cast<int>(r.history.size()), r.iterations + 1);
+  for (std::size_t k = 0; k < r.history.size(); ++k) EXPECT_EQ(r.history[k].iteration, static_cast<int>(k));
+  int lp = 0;
+  for (const auto& h : r.history) lp += h.lp_solves;
+  EXPECT_LE(lp, r.lp_solves);  // the certificate LP is counted in the total only
+}
+
+TEST(Engine, ResetIsRejectedWhenInfeasible) {
+  SmallProblem p = testing::Disk();
+  // A reset that jumps outside the disk.
+  p.reset_fn = [](std::span<double> x) { x[0] = 1.5; x[1] = 1.5; return true; };
+  SolverOptions o = Options(Algorithm::kDapa);
+  o.use_reset = true;
+  o.restoration = true;
+  SolveResult r = Solve(p, o);
+  EXPECT_GT(r.resets_rejected, 0);
+  EXPECT_EQ(r.resets_applied, 0);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-6);
+  bool noted = false;
+  for (const auto& h : r.history) noted |= h.reset_rejected && !h.note.empty();
+  EXPECT_TRUE(noted);
+}
+
+TEST(Engine, FeasibleResetIsApplied) {
+  SmallProblem p = testing::Disk();
+  // Moves the point halfway back to the origin: always feasible.
+  p.reset_fn = [](std::span<double> x) { x[0] *= 0.99; x[1] *= 0.99; return true; };
+  SolverOptions o = Options(Algorithm::kMap);
+  o.use_reset = true;
+  o.termination.max_iterations = 5;
+  SolveResult r = Solve(p, o);
+  EXPECT_GT(r.resets_applied, 0);
+  EXPECT_EQ(r.resets_rejected, 0);
+}
+
+TEST(Engine, EvaluationFailureMakesTrialInfeasible) {
+  // Evaluation fails outside the square |x|,|y| <= 0.9 (a domain error):
+  // DAPA must contract past it, never return a failed point.
+  SmallProblem p = testing::Disk();
+  p.domain = [](std::span<const double> x) { return std::abs(x[0]) <= 0.9 && std::abs(x[1]) <= 0.9; };
+  SolverOptions o = Options(Algorithm::kDapa);
+  o.restoration = true;
+  SolveResult r = Solve(p, o);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_LE(std::abs(r.x[0]), 0.9);
+  EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-6);
+}
+
+TEST(Engine, EvaluationFailureAtStartIsReported) {
+  SmallProblem p = testing::Disk({0.95, 0.0});
+  p.domain = [](std::span<const double> x) { return std::abs(x[0]) <= 0.9; };
+  SolveResult r = Solve(p, Options(Algorithm::kMap));
+  EXPECT_EQ(r.status, SolveStatus::kEvaluationFailure);
+  EXPECT_FALSE(r.success());
+}
+
+TEST(Engine, InfeasibleStartWithoutPhase1) {
+  SmallProblem p = testing::Disk({1.5, 1.5});
+  SolverOptions o = Options(Algorithm::kMap);
+  o.phase1 = false;
+  SolveResult r = Solve(p, o);
+  EXPECT_EQ(r.status, SolveStatus::kInfeasibleStart);
+  EXPECT_NE(r.message.find("infeasible"), std::string::npos);
+  EXPECT_FALSE(r.success());
+}
+
+class WrongSizes : public SmallProblem {
+ public:
+  int variables_override = -1;
+  bool short_jacobian = false;
+  bool bad_structure = false;
+  int num_variables() const override {
+    return variables_override >= 0 ? variables_override : SmallProblem::num_variables();
+  }
+  SparsityPattern jacobian_structure() const override {
+    SparsityPattern s = SmallProblem::jacobian_structure();
+    if (bad_structure) s.cols[0] = 7;  // outside n
+    return s;
+  }
+  EvalStatus jacobian_values(std::span<const double> x, std::span<double> v) const override {
+    if (!short_jacobian) return SmallProblem::jacobian_values(x, v);
+    v[0] = 2 * x[0];  // forgets the second entry
+    return EvalStatus::kOk;
+  }
+};
+
+TEST(Engine, WrongSizesAreClearErrors) {
+  WrongSizes p;
+  static_cast<SmallProblem&>(p) = testing::Disk();
+  p.variables_override = 0;
+  SolveResult r = Solve(p, Options(Algorithm::kMap));
+  EXPECT_EQ(r.status, SolveStatus::kInvalidProblem);
+  EXPECT_NE(r.message.find("num_variables"), std::string::npos);
+}
+
+TEST(Engine, StructureOutsideJacobianIsAClearError) {
+  WrongSizes p;
+  static_cast<SmallProblem&>(p) = testing::Disk();
+  p.bad_structure = true;
+  SolveResult r = Solve(p, Options(Algorithm::kDapa));
+  EXPECT_EQ(r.status, SolveStatus::kInvalidProblem);
+  EXPECT_NE(r.message.find("outside"), std::string::npos) << r.message;
+}
+
+TEST(Engine, JacobianValuesNotMatchingStructureIsAClearError) {
+  WrongSizes p;
+  static_cast<SmallProblem&>(p) = testing::Disk({0.1, 0.2});
+  p.short_jacobian = true;
+  SolveResult r = Solve(p, Options(Algorithm::kDapa));
+  EXPECT_EQ(r.status, SolveStatus::kEvaluationFailure);
+  EXPECT_NE(r.message.find("jacobian_structure"), std::string::npos) << r.message;
+}
+
+TEST(Engine, InvalidOptionsNameTheField) {
+  SmallProblem p = testing::Disk();
+  SolverOptions o = Options(Algorithm::kDapa);
+  o.dapa.contraction_factor = 1.5;
+  SolveResult r = Solve(p, o);
+  EXPECT_EQ(r.status, SolveStatus::kInvalidOptions);
+  EXPECT_NE(r.message.find("dapa.contraction_factor"), std::string::npos);
+}
+
+class StopAfter : public IterationObserver {
+ public:
+  explicit StopAfter(int k) : k_(k) {}
+  ObserverAction OnIteration(const IterationRecord& r) override {
+    ++calls;
+    return r.iteration >= k_ ? ObserverAction::kStop : ObserverAction::kContinue;
+  }
+  int calls = 0;
+
+ private:
+  int k_;
+};
+
+TEST(Engine, ObserverCanStopTheSolve) {
+  SmallProblem p = testing::Disk();
+  StopAfter stop(2);
+  SolverOptions o = Options(Algorithm::kMap);
+  o.map.initial_step = 0.1;
+  o.observers.push_back(&stop);
+  SolveResult r = Solve(p, o);
+  EXPECT_EQ(r.status, SolveStatus::kStoppedByObserver);
+  EXPECT_EQ(r.history.size(), 3u);
+  EXPECT_EQ(stop.calls, 3);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_FALSE(r.success());
+}
+
+TEST(Engine, TableLoggerPrintsOneLinePerIteration) {
+  SmallProblem p = testing::Disk();
+  std::ostringstream out;
+  SolverOptions o = Options(Algorithm::kDapa);
+  TableLogger logger(out, o.algorithm);
+  o.observers.push_back(&logger);
+  SolveResult r = Solve(p, o);
+  int lines = 0;
+  for (char c : out.str()) lines += c == '\n';
+  EXPECT_EQ(lines, static_cast<int>(r.history.size()) + 1);  // + header
+  EXPECT_NE(r.BriefReport().find("dapa"), std::string::npos);
+}
+
+TEST(Engine, PaperStopRule) {
+  // Feasible-point DAPA on the hyperbola with the paper's rule: it stops
+  // when an improvement is <= 1 % of the first one.
+  SmallProblem p = testing::Hyperbola({8.0, 0.9});
+  SolverOptions o = Options(Algorithm::kDapa);
+  o.termination.rule = StopRule::kPaper;
+  SolveResult r = Solve(p, o);
+  ASSERT_GE(r.history.size(), 4u) << r.FullReport();
+  std::vector<double> f;
+  for (const auto& h : r.history) if (h.accepted) f.push_back(h.objective);
+  const std::size_t k = f.size() - 1;
+  EXPECT_LE(f[k - 1] - f[k], 0.01 * (f[1] - f[2]));
+  for (std::size_t i = 3; i < k; ++i) EXPECT_GT(f[i - 1] - f[i], 0.01 * (f[1] - f[2]));
+}
+
+}  // namespace
+}  // namespace slp
