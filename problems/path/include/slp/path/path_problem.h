@@ -1,0 +1,187 @@
+// slp/path/path_problem.h — Luh & Lin's minimum-time path schedule as an
+// slp::Problem.
+//
+// Given a PathSpec (corners p^0..p^m, turns theta_i about rho^i, limits,
+// blend ratio K), find the segment times T_1..T_m and blend half-times
+// tau_0..tau_m that minimise the traversal time
+//
+//     ET = tau_0 + sum_i T_i + tau_m                                  (21)
+//
+// under the velocity, acceleration and blend-ratio limits of the paper
+// (equation numbers are Luh & Lin 1981, see MODEL.md).
+//
+//     slp::path::PathProblem problem(slp::path::ReadPathFile("path.json"));
+//     slp::SolveResult result = slp::Solve(problem, options);
+//     slp::path::Schedule schedule = problem.ToSchedule(result.x);
+//
+// Variables (n = 2m+1): T_i (i = 1..m) at index i-1, tau_j (j = 0..m) at
+// index m+j.
+//
+// Column bounds (exact): T_i >= max(D_i/K_v, theta_i/K_omega) — rows (25)
+// and (35), which are single-variable and so are bounds — and tau_j >= 0.
+// Upper bounds are +infinity.
+//
+// Rows (every row is g(x) <= 0; 4m+2 rows in this order):
+//   [0, m)        (19)[i]  tau_i - T_i/K <= 0,          i = 1..m    linear
+//   [m, 2m)       (20)[j]  tau_j - T_{j+1}/K <= 0,      j = 0..m-1  linear
+//   [2m, 4m+2)    per blend j = 0..m, two rows: linear acceleration at
+//                 row 2m+2j, angular acceleration at row 2m+2j+1:
+//                   j = 0:        (31), (39)
+//                   0 < j < m:    (30)[i=j], (38)[i=j]
+//                   j = m:        (32), (40)
+// With m = 1 there are no (30)/(38) rows; (31), (32), (39), (40) all
+// involve T_1. No row is dropped even when it is trivially satisfied (a
+// zero turn makes (39) read -2 K_alpha tau_0 T_1 <= 0).
+//
+// Row forms of the nonlinear rows (same feasible set for T > 0, tau >= 0):
+//   RowForm::kPaper (default): the paper's polynomial forms, which the
+//   paper linearises by first-order Taylor expansion, so MAP/DAPA iterates
+//   reproduce its tables only with these:
+//     (30) T_i^2 D_{i+1}^2 + T_{i+1}^2 D_i^2 - 2 T_i T_{i+1} C_{i+1}
+//            - 4 K_a^2 tau_i^2 T_i^2 T_{i+1}^2                         [cm^2 s^2]
+//     (31) D_1 - 2 K_a tau_0 T_1,  (32) D_m - 2 K_a tau_m T_m          [cm]
+//     (38), (39), (40): the same with theta, R, K_alpha.
+//   RowForm::kScaled: each row divided by its positive time factor so that
+//   it is measured in seconds (or s^2) and its size no longer grows like
+//   T^4; this suits a trust-region method, whose merit function adds rows:
+//     (30) (|v^{i+1} - v^i| / (2 K_a))^2 - tau_i^2
+//          = (D_{i+1}^2/T_{i+1}^2 + D_i^2/T_i^2 - 2 C_{i+1}/(T_i T_{i+1}))
+//            / (4 K_a^2) - tau_i^2                                     [s^2]
+//          (= paper (30) / (4 K_a^2 T_i^2 T_{i+1}^2); squared, not the
+//          norm itself, so that it stays smooth where v^{i+1} = v^i)
+//     (31) D_1 / (2 K_a T_1) - tau_0,  (32) D_m / (2 K_a T_m) - tau_m  [s]
+//     (38)-(40): the same with theta, R, K_alpha.
+//   The scaled rows are undefined at T_i <= 0; evaluations there return
+//   EvalStatus::kFailed (the column bounds keep T_i > 0).
+//
+// Here D_i = |p^i - p^{i-1}|, C_{i+1} = (p^{i+1}-p^i).(p^i-p^{i-1}),
+// R_{i+1} = (rho^{i+1}.rho^i) theta_{i+1} theta_i, all precomputed; every
+// evaluation is O(m) and allocation-free.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "slp/path/path_spec.h"
+#include "slp/problem.h"
+
+namespace slp::path {
+
+/// How the nonlinear rows are written; see the header comment.
+enum class RowForm { kPaper, kScaled };
+
+class PathProblem : public slp::Problem {
+ public:
+  /// Validates `spec` (throws PathError) and precomputes the path data.
+  explicit PathProblem(PathSpec spec, RowForm form = RowForm::kPaper);
+
+  // ---- slp::Problem -------------------------------------------------------
+  [[nodiscard]] int num_variables() const override { return 2 * m_ + 1; }
+  [[nodiscard]] int num_constraints() const override { return 4 * m_ + 2; }
+  void variable_bounds(std::span<double> lower,
+                       std::span<double> upper) const override;
+  void constraint_bounds(std::span<double> lower,
+                         std::span<double> upper) const override;
+  /// The file's "initial" schedule if it had one, else FeasibleStart().
+  [[nodiscard]] bool start_point(std::span<double> x) const override;
+  [[nodiscard]] bool constraint_is_linear(int row) const override {
+    return row < 2 * m_;
+  }
+  [[nodiscard]] bool objective_is_linear() const override { return true; }
+  [[nodiscard]] EvalStatus objective(std::span<const double> x,
+                                     double& f) const override;
+  [[nodiscard]] EvalStatus objective_gradient(
+      std::span<const double> x, std::span<double> gradient) const override;
+  [[nodiscard]] EvalStatus constraints(std::span<const double> x,
+                                       std::span<double> g) const override;
+  [[nodiscard]] SparsityPattern jacobian_structure() const override;
+  [[nodiscard]] EvalStatus jacobian_values(
+      std::span<const double> x, std::span<double> values) const override;
+  /// Step 5' (lines of indifference): tau_0 = T_1/K, tau_m = T_m/K,
+  /// tau_j = min(T_j, T_{j+1})/K. Returns true if any tau changed. From a
+  /// feasible point this only lengthens blends, so the point stays feasible.
+  bool reset(std::span<double> x) const override;
+  [[nodiscard]] std::string name() const override;
+  /// "T1".."Tm", "tau0".."taum".
+  [[nodiscard]] std::string variable_name(int j) const override;
+  /// "(19)[i=1]", "(20)[j=0]", "(30)[i=2]", "(38)[i=2]", "(31)", "(40)", ...
+  [[nodiscard]] std::string constraint_name(int i) const override;
+
+  // ---- layout -------------------------------------------------------------
+  [[nodiscard]] int num_segments() const { return m_; }
+  [[nodiscard]] RowForm row_form() const { return form_; }
+  /// Column of T_i, i = 1..m.
+  [[nodiscard]] int segment_time_index(int i) const { return i - 1; }
+  /// Column of tau_j, j = 0..m.
+  [[nodiscard]] int blend_half_time_index(int j) const { return m_ + j; }
+  /// Row of the linear / angular acceleration limit at blend j = 0..m.
+  [[nodiscard]] int linear_acceleration_row(int j) const {
+    return 2 * m_ + 2 * j;
+  }
+  [[nodiscard]] int angular_acceleration_row(int j) const {
+    return 2 * m_ + 2 * j + 1;
+  }
+
+  // ---- schedules and checks -----------------------------------------------
+  [[nodiscard]] const PathSpec& spec() const { return spec_; }
+  /// D_i (i = 1..m at index i-1).
+  [[nodiscard]] const std::vector<double>& segment_lengths() const {
+    return length_;
+  }
+  /// theta_i in radians (index i-1).
+  [[nodiscard]] const std::vector<double>& segment_angles() const {
+    return angle_;
+  }
+  /// max(D_i/K_v, theta_i/K_omega) (index i-1).
+  [[nodiscard]] const std::vector<double>& segment_time_lower_bounds() const {
+    return time_lower_;
+  }
+
+  /// Splits x (length 2m+1) into T and tau. Throws std::invalid_argument on
+  /// a wrong length.
+  [[nodiscard]] Schedule ToSchedule(std::span<const double> x) const;
+  /// The inverse of ToSchedule.
+  [[nodiscard]] std::vector<double> FromSchedule(const Schedule& s) const;
+
+  /// A strictly feasible schedule: T_i at its lower bound (floored at
+  /// 1e-9 s), tau_j = min(T_j, T_{j+1})/K, then T and tau scaled together by
+  /// 1.25^k (accelerations fall like 1/s^2) for the least k that leaves every
+  /// blend at or below 99 % of its acceleration limits. Rows (19), (20) and
+  /// some velocity bounds may hold with equality; they are linear.
+  [[nodiscard]] Schedule FeasibleStart() const;
+
+  /// The largest violation of any bound or row, each relative to its
+  /// natural scale, form-independent: T_i >= L_i as (L_i - T_i)/L_i;
+  /// tau_j >= 0 relative to the neighbouring T/K; (19), (20) relative to
+  /// T/K; an acceleration row as (a - K_a)/K_a with a = |v^{j+1} - v^j| /
+  /// (2 tau_j) the blend's acceleration (angular likewise). 0 when x is
+  /// feasible; +inf for non-finite x, T_i <= 0, or a velocity change with
+  /// tau_j <= 0. If `where` is given it receives the name of the worst
+  /// bound or row.
+  [[nodiscard]] double MaxRelativeViolation(std::span<const double> x,
+                                            std::string* where = nullptr) const;
+
+ private:
+  // Accelerations of blend j (0..m) at schedule x, with velocities from the
+  // stored segment vectors (accurate when v^{j+1} ~ v^j).
+  void BlendAccelerations(std::span<const double> x, int j, double& linear,
+                          double& angular) const;
+
+  PathSpec spec_;
+  RowForm form_;
+  int m_ = 0;
+  double k_ = 4.0;                      // Blend ratio K.
+  double ka_ = 0.0, kalpha_ = 0.0;      // Acceleration limits.
+  std::vector<double> length_;          // D_i, index i-1.
+  std::vector<double> length_sq_;       // D_i^2.
+  std::vector<double> angle_;           // theta_i, index i-1.
+  std::vector<double> angle_sq_;        // theta_i^2.
+  std::vector<double> dot_c_;           // C_{j+1} at blend j (1..m-1), index j.
+  std::vector<double> dot_r_;           // R_{j+1} at blend j, index j.
+  std::vector<double> time_lower_;      // Lower bound of T_i, index i-1.
+  std::vector<Eigen::Vector3d> step_;   // p^i - p^{i-1}, index i-1.
+  std::vector<Eigen::Vector3d> turn_;   // theta_i rho^i, index i-1.
+};
+
+}  // namespace slp::path

@@ -1,0 +1,499 @@
+#include "slp/path/path_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "slp/path/path_io.h"
+
+namespace slp::path {
+namespace {
+
+// Blend-acceleration rows share two shapes: a middle blend between segments
+// with times a = T_j, b = T_{j+1}, and an end blend (from or to rest) next to
+// one segment with time t. `limit` is K_a or K_alpha; for the middle rows
+// p = D_{j+1}^2 (the coefficient of a^2), q = D_j^2, c = C_{j+1} (or the
+// angular theta^2 and R).
+
+struct RowGradient3 {
+  double da, db, dtau;
+};
+struct RowGradient2 {
+  double dt, dtau;
+};
+
+// Paper (30)/(38): a^2 p + b^2 q - 2 a b c - 4 L^2 tau^2 a^2 b^2.
+inline double PaperMiddle(double a, double b, double tau, double p, double q,
+                          double c, double four_l2) {
+  return a * a * p + b * b * q - 2.0 * a * b * c -
+         four_l2 * tau * tau * a * a * b * b;
+}
+inline RowGradient3 PaperMiddleGradient(double a, double b, double tau,
+                                        double p, double q, double c,
+                                        double four_l2) {
+  const double tau2 = tau * tau;
+  return {2.0 * a * p - 2.0 * b * c - 2.0 * four_l2 * tau2 * a * b * b,
+          2.0 * b * q - 2.0 * a * c - 2.0 * four_l2 * tau2 * a * a * b,
+          -2.0 * four_l2 * tau * a * a * b * b};
+}
+
+// Scaled (30)/(38): (p/b^2 + q/a^2 - 2c/(ab)) / (4 L^2) - tau^2.
+inline double ScaledMiddle(double a, double b, double tau, double p, double q,
+                           double c, double inv_four_l2) {
+  return (p / (b * b) + q / (a * a) - 2.0 * c / (a * b)) * inv_four_l2 -
+         tau * tau;
+}
+inline RowGradient3 ScaledMiddleGradient(double a, double b, double tau,
+                                         double p, double q, double c,
+                                         double inv_four_l2) {
+  return {(-2.0 * q / (a * a * a) + 2.0 * c / (a * a * b)) * inv_four_l2,
+          (-2.0 * p / (b * b * b) + 2.0 * c / (a * b * b)) * inv_four_l2,
+          -2.0 * tau};
+}
+
+// Paper (31)/(32)/(39)/(40): d - 2 L tau t.
+inline double PaperEnd(double t, double tau, double d, double limit) {
+  return d - 2.0 * limit * tau * t;
+}
+inline RowGradient2 PaperEndGradient(double t, double tau, double limit) {
+  return {-2.0 * limit * tau, -2.0 * limit * t};
+}
+
+// Scaled (31)/(32)/(39)/(40): d / (2 L t) - tau.
+inline double ScaledEnd(double t, double tau, double d, double limit) {
+  return d / (2.0 * limit * t) - tau;
+}
+inline RowGradient2 ScaledEndGradient(double t, double d, double limit) {
+  return {-d / (2.0 * limit * t * t), -1.0};
+}
+
+bool AllFinite(std::span<const double> values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+PathProblem::PathProblem(PathSpec spec, RowForm form)
+    : spec_(std::move(spec)), form_(form) {
+  ValidatePathSpec(spec_);
+  m_ = spec_.num_segments();
+  k_ = spec_.blend_ratio;
+  ka_ = spec_.limits.linear_acceleration;
+  kalpha_ = spec_.limits.angular_acceleration;
+
+  const std::size_t m = static_cast<std::size_t>(m_);
+  length_.resize(m);
+  length_sq_.resize(m);
+  angle_.resize(m);
+  angle_sq_.resize(m);
+  time_lower_.resize(m);
+  step_.resize(m);
+  turn_.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    step_[i] = spec_.positions[i + 1] - spec_.positions[i];
+    turn_[i] = spec_.angles[i] * spec_.axes[i];
+    length_sq_[i] = step_[i].squaredNorm();
+    length_[i] = std::sqrt(length_sq_[i]);
+    angle_[i] = spec_.angles[i];
+    angle_sq_[i] = angle_[i] * angle_[i];
+    // (25) and (35) are single-variable rows: exact column bounds.
+    time_lower_[i] = std::max(length_[i] / spec_.limits.linear_velocity,
+                              angle_[i] / spec_.limits.angular_velocity);
+  }
+  dot_c_.assign(m + 1, 0.0);
+  dot_r_.assign(m + 1, 0.0);
+  for (std::size_t j = 1; j < m; ++j) {
+    dot_c_[j] = step_[j].dot(step_[j - 1]);
+    dot_r_[j] = spec_.axes[j].dot(spec_.axes[j - 1]) * angle_[j] *
+                angle_[j - 1];
+  }
+}
+
+void PathProblem::variable_bounds(std::span<double> lower,
+                                  std::span<double> upper) const {
+  for (int i = 0; i < m_; ++i) {
+    lower[i] = time_lower_[i];
+    upper[i] = kInfinity;
+  }
+  for (int j = 0; j <= m_; ++j) {
+    lower[m_ + j] = 0.0;
+    upper[m_ + j] = kInfinity;
+  }
+}
+
+void PathProblem::constraint_bounds(std::span<double> lower,
+                                    std::span<double> upper) const {
+  std::fill(lower.begin(), lower.end(), -kInfinity);
+  std::fill(upper.begin(), upper.end(), 0.0);
+}
+
+bool PathProblem::start_point(std::span<double> x) const {
+  const std::vector<double> start =
+      FromSchedule(spec_.initial ? *spec_.initial : FeasibleStart());
+  std::copy(start.begin(), start.end(), x.begin());
+  return true;
+}
+
+EvalStatus PathProblem::objective(std::span<const double> x, double& f) const {
+  double sum = x[m_] + x[2 * m_];
+  for (int i = 0; i < m_; ++i) sum += x[i];
+  f = sum;
+  return std::isfinite(sum) ? EvalStatus::kOk : EvalStatus::kFailed;
+}
+
+EvalStatus PathProblem::objective_gradient(std::span<const double> /*x*/,
+                                           std::span<double> gradient) const {
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  for (int i = 0; i < m_; ++i) gradient[i] = 1.0;
+  gradient[m_] = 1.0;
+  gradient[2 * m_] = 1.0;  // Distinct from tau_0 since m >= 1.
+  return EvalStatus::kOk;
+}
+
+EvalStatus PathProblem::constraints(std::span<const double> x,
+                                    std::span<double> g) const {
+  const double* t = x.data();
+  const double* tau = x.data() + m_;
+  for (int i = 0; i < m_; ++i) g[i] = tau[i + 1] - t[i] / k_;   // (19)
+  for (int j = 0; j < m_; ++j) g[m_ + j] = tau[j] - t[j] / k_;  // (20)
+
+  int row = 2 * m_;
+  const int last = m_ - 1;
+  if (form_ == RowForm::kPaper) {
+    const double four_ka2 = 4.0 * ka_ * ka_;
+    const double four_kalpha2 = 4.0 * kalpha_ * kalpha_;
+    g[row++] = PaperEnd(t[0], tau[0], length_[0], ka_);      // (31)
+    g[row++] = PaperEnd(t[0], tau[0], angle_[0], kalpha_);   // (39)
+    for (int j = 1; j < m_; ++j) {
+      const double a = t[j - 1], b = t[j];
+      g[row++] = PaperMiddle(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
+                             dot_c_[j], four_ka2);            // (30)
+      g[row++] = PaperMiddle(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
+                             dot_r_[j], four_kalpha2);        // (38)
+    }
+    g[row++] = PaperEnd(t[last], tau[m_], length_[last], ka_);     // (32)
+    g[row++] = PaperEnd(t[last], tau[m_], angle_[last], kalpha_);  // (40)
+  } else {
+    for (int i = 0; i < m_; ++i) {
+      if (!(t[i] > 0.0)) return EvalStatus::kFailed;
+    }
+    const double inv_four_ka2 = 1.0 / (4.0 * ka_ * ka_);
+    const double inv_four_kalpha2 = 1.0 / (4.0 * kalpha_ * kalpha_);
+    g[row++] = ScaledEnd(t[0], tau[0], length_[0], ka_);
+    g[row++] = ScaledEnd(t[0], tau[0], angle_[0], kalpha_);
+    for (int j = 1; j < m_; ++j) {
+      const double a = t[j - 1], b = t[j];
+      g[row++] = ScaledMiddle(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
+                              dot_c_[j], inv_four_ka2);
+      g[row++] = ScaledMiddle(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
+                              dot_r_[j], inv_four_kalpha2);
+    }
+    g[row++] = ScaledEnd(t[last], tau[m_], length_[last], ka_);
+    g[row++] = ScaledEnd(t[last], tau[m_], angle_[last], kalpha_);
+  }
+  return AllFinite(g.first(static_cast<std::size_t>(row))) ? EvalStatus::kOk
+                                                           : EvalStatus::kFailed;
+}
+
+SparsityPattern PathProblem::jacobian_structure() const {
+  SparsityPattern pattern;
+  const std::size_t entries = 10 * static_cast<std::size_t>(m_) + 2;
+  pattern.rows.reserve(entries);
+  pattern.cols.reserve(entries);
+  const auto add = [&pattern](int row, int col) {
+    pattern.rows.push_back(row);
+    pattern.cols.push_back(col);
+  };
+  for (int i = 1; i <= m_; ++i) {  // (19): T_i, tau_i
+    add(i - 1, segment_time_index(i));
+    add(i - 1, blend_half_time_index(i));
+  }
+  for (int j = 0; j < m_; ++j) {  // (20): T_{j+1}, tau_j
+    add(m_ + j, segment_time_index(j + 1));
+    add(m_ + j, blend_half_time_index(j));
+  }
+  for (int j = 0; j <= m_; ++j) {
+    for (int row : {linear_acceleration_row(j), angular_acceleration_row(j)}) {
+      if (j > 0) add(row, segment_time_index(j));        // T_j
+      if (j < m_) add(row, segment_time_index(j + 1));   // T_{j+1}
+      add(row, blend_half_time_index(j));                // tau_j
+    }
+  }
+  return pattern;
+}
+
+EvalStatus PathProblem::jacobian_values(std::span<const double> x,
+                                        std::span<double> values) const {
+  const double* t = x.data();
+  const double* tau = x.data() + m_;
+  double* v = values.data();
+  const double inv_k = -1.0 / k_;
+  for (int i = 0; i < 2 * m_; ++i) {  // (19) and (20): T then tau.
+    *v++ = inv_k;
+    *v++ = 1.0;
+  }
+  const int last = m_ - 1;
+  if (form_ == RowForm::kPaper) {
+    const double four_ka2 = 4.0 * ka_ * ka_;
+    const double four_kalpha2 = 4.0 * kalpha_ * kalpha_;
+    for (double limit : {ka_, kalpha_}) {
+      const RowGradient2 d = PaperEndGradient(t[0], tau[0], limit);
+      *v++ = d.dt;
+      *v++ = d.dtau;
+    }
+    for (int j = 1; j < m_; ++j) {
+      const double a = t[j - 1], b = t[j];
+      const RowGradient3 lin =
+          PaperMiddleGradient(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
+                              dot_c_[j], four_ka2);
+      const RowGradient3 ang =
+          PaperMiddleGradient(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
+                              dot_r_[j], four_kalpha2);
+      for (const RowGradient3& d : {lin, ang}) {
+        *v++ = d.da;
+        *v++ = d.db;
+        *v++ = d.dtau;
+      }
+    }
+    for (double limit : {ka_, kalpha_}) {
+      const RowGradient2 d = PaperEndGradient(t[last], tau[m_], limit);
+      *v++ = d.dt;
+      *v++ = d.dtau;
+    }
+  } else {
+    for (int i = 0; i < m_; ++i) {
+      if (!(t[i] > 0.0)) return EvalStatus::kFailed;
+    }
+    const double inv_four_ka2 = 1.0 / (4.0 * ka_ * ka_);
+    const double inv_four_kalpha2 = 1.0 / (4.0 * kalpha_ * kalpha_);
+    const RowGradient2 first[2] = {
+        ScaledEndGradient(t[0], length_[0], ka_),
+        ScaledEndGradient(t[0], angle_[0], kalpha_)};
+    for (const RowGradient2& d : first) {
+      *v++ = d.dt;
+      *v++ = d.dtau;
+    }
+    for (int j = 1; j < m_; ++j) {
+      const double a = t[j - 1], b = t[j];
+      const RowGradient3 lin =
+          ScaledMiddleGradient(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
+                               dot_c_[j], inv_four_ka2);
+      const RowGradient3 ang =
+          ScaledMiddleGradient(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
+                               dot_r_[j], inv_four_kalpha2);
+      for (const RowGradient3& d : {lin, ang}) {
+        *v++ = d.da;
+        *v++ = d.db;
+        *v++ = d.dtau;
+      }
+    }
+    const RowGradient2 final_rows[2] = {
+        ScaledEndGradient(t[last], length_[last], ka_),
+        ScaledEndGradient(t[last], angle_[last], kalpha_)};
+    for (const RowGradient2& d : final_rows) {
+      *v++ = d.dt;
+      *v++ = d.dtau;
+    }
+  }
+  const std::size_t written = static_cast<std::size_t>(v - values.data());
+  return AllFinite(values.first(written)) ? EvalStatus::kOk
+                                          : EvalStatus::kFailed;
+}
+
+bool PathProblem::reset(std::span<double> x) const {
+  const double* t = x.data();
+  double* tau = x.data() + m_;
+  bool moved = false;
+  const auto set = [&moved](double& target, double value) {
+    if (target != value) {
+      target = value;
+      moved = true;
+    }
+  };
+  // Written with the same expression as rows (19)/(20) (T/K) so that the
+  // reset point satisfies them with exactly zero residual.
+  set(tau[0], t[0] / k_);
+  for (int j = 1; j < m_; ++j) set(tau[j], std::min(t[j - 1], t[j]) / k_);
+  set(tau[m_], t[m_ - 1] / k_);
+  return moved;
+}
+
+std::string PathProblem::name() const {
+  return spec_.name.empty() ? std::string("luh-lin path")
+                            : "luh-lin path: " + spec_.name;
+}
+
+std::string PathProblem::variable_name(int j) const {
+  if (j >= 0 && j < m_) return "T" + std::to_string(j + 1);
+  if (j >= m_ && j <= 2 * m_) return "tau" + std::to_string(j - m_);
+  return Problem::variable_name(j);
+}
+
+std::string PathProblem::constraint_name(int i) const {
+  if (i < 0 || i >= num_constraints()) return Problem::constraint_name(i);
+  if (i < m_) return "(19)[i=" + std::to_string(i + 1) + "]";
+  if (i < 2 * m_) return "(20)[j=" + std::to_string(i - m_) + "]";
+  const int j = (i - 2 * m_) / 2;
+  const bool angular = (i - 2 * m_) % 2 == 1;
+  if (j == 0) return angular ? "(39)" : "(31)";
+  if (j == m_) return angular ? "(40)" : "(32)";
+  return (angular ? "(38)[i=" : "(30)[i=") + std::to_string(j) + "]";
+}
+
+Schedule PathProblem::ToSchedule(std::span<const double> x) const {
+  if (x.size() != static_cast<std::size_t>(num_variables())) {
+    throw std::invalid_argument("PathProblem::ToSchedule: expected " +
+                                std::to_string(num_variables()) +
+                                " values, got " + std::to_string(x.size()));
+  }
+  Schedule s;
+  s.segment_times.assign(x.begin(), x.begin() + m_);
+  s.blend_half_times.assign(x.begin() + m_, x.end());
+  return s;
+}
+
+std::vector<double> PathProblem::FromSchedule(const Schedule& s) const {
+  if (s.segment_times.size() != static_cast<std::size_t>(m_) ||
+      s.blend_half_times.size() != static_cast<std::size_t>(m_ + 1)) {
+    throw std::invalid_argument(
+        "PathProblem::FromSchedule: expected " + std::to_string(m_) +
+        " segment times and " + std::to_string(m_ + 1) +
+        " blend half-times, got " + std::to_string(s.segment_times.size()) +
+        " and " + std::to_string(s.blend_half_times.size()));
+  }
+  std::vector<double> x;
+  x.reserve(static_cast<std::size_t>(num_variables()));
+  x.insert(x.end(), s.segment_times.begin(), s.segment_times.end());
+  x.insert(x.end(), s.blend_half_times.begin(), s.blend_half_times.end());
+  return x;
+}
+
+void PathProblem::BlendAccelerations(std::span<const double> x, int j,
+                                     double& linear, double& angular) const {
+  // v^j and v^{j+1} with v^0 = v^{m+1} = 0 (the hand starts and ends at
+  // rest); forming the difference of vectors avoids the cancellation in
+  // T^2 D^2 + T^2 D^2 - 2 T T C when consecutive velocities nearly agree.
+  Eigen::Vector3d dv = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dw = Eigen::Vector3d::Zero();
+  if (j < m_) {
+    dv += step_[j] / x[j];
+    dw += turn_[j] / x[j];
+  }
+  if (j > 0) {
+    dv -= step_[j - 1] / x[j - 1];
+    dw -= turn_[j - 1] / x[j - 1];
+  }
+  const double tau = x[m_ + j];
+  const auto acceleration = [tau](double change) {
+    if (change == 0.0) return 0.0;
+    return tau > 0.0 ? change / (2.0 * tau) : kInfinity;
+  };
+  linear = acceleration(dv.norm());
+  angular = acceleration(dw.norm());
+}
+
+Schedule PathProblem::FeasibleStart() const {
+  // A floor keeps every T_i > 0 even if a bound underflows.
+  constexpr double kTimeFloor = 1e-9;
+  // Each blend ends at or below this share of its acceleration limits.
+  constexpr double kTarget = 0.99;
+  constexpr double kGrowth = 1.25;
+
+  std::vector<double> base(static_cast<std::size_t>(m_));
+  for (int i = 0; i < m_; ++i) base[i] = std::max(time_lower_[i], kTimeFloor);
+
+  std::vector<double> x(static_cast<std::size_t>(num_variables()));
+  const auto build = [&](double scale) {
+    for (int i = 0; i < m_; ++i) x[i] = base[i] * scale;
+    (void)reset(x);
+  };
+  const auto worst_ratio = [&]() {
+    double worst = 0.0;
+    for (int j = 0; j <= m_; ++j) {
+      double linear = 0.0, angular = 0.0;
+      BlendAccelerations(x, j, linear, angular);
+      worst = std::max({worst, linear / ka_, angular / kalpha_});
+    }
+    return worst;
+  };
+
+  build(1.0);
+  const double ratio = worst_ratio();
+  double scale = 1.0;
+  if (ratio > kTarget) {
+    // Scaling T and tau by s divides every acceleration by s^2: jump
+    // straight to the least power of 1.25 that suffices, then confirm
+    // (rounding may leave it one step short).
+    const double steps =
+        std::ceil(std::log(ratio / kTarget) / (2.0 * std::log(kGrowth)));
+    scale = std::pow(kGrowth, std::max(0.0, steps));
+    build(scale);
+    for (int guard = 0; guard < 64 && worst_ratio() > kTarget; ++guard) {
+      scale *= kGrowth;
+      build(scale);
+    }
+  }
+  return ToSchedule(x);
+}
+
+double PathProblem::MaxRelativeViolation(std::span<const double> x,
+                                         std::string* where) const {
+  if (x.size() != static_cast<std::size_t>(num_variables())) {
+    throw std::invalid_argument("PathProblem::MaxRelativeViolation: expected " +
+                                std::to_string(num_variables()) +
+                                " values, got " + std::to_string(x.size()));
+  }
+  double worst = 0.0;
+  std::string worst_name;
+  const auto consider = [&](double violation, auto&& name) {
+    if (std::isnan(violation)) violation = kInfinity;
+    if (violation > worst) {
+      worst = violation;
+      if (where != nullptr) worst_name = name();
+    }
+  };
+  for (double value : x) {
+    if (!std::isfinite(value)) {
+      if (where != nullptr) *where = "non-finite x";
+      return kInfinity;
+    }
+  }
+  for (int i = 0; i < m_; ++i) {
+    if (!(x[i] > 0.0)) {
+      if (where != nullptr) *where = variable_name(i) + " <= 0";
+      return kInfinity;
+    }
+    consider((time_lower_[i] - x[i]) / time_lower_[i],
+             [&] { return variable_name(i) + " lower bound"; });
+  }
+  for (int j = 0; j <= m_; ++j) {
+    double neighbour = 0.0;
+    if (j > 0) neighbour = std::max(neighbour, x[j - 1]);
+    if (j < m_) neighbour = std::max(neighbour, x[j]);
+    consider(-x[m_ + j] / (neighbour / k_),
+             [&] { return variable_name(m_ + j) + " >= 0"; });
+  }
+  for (int i = 1; i <= m_; ++i) {  // (19)
+    const double cap = x[i - 1] / k_;
+    consider((x[m_ + i] - cap) / cap, [&] { return constraint_name(i - 1); });
+  }
+  for (int j = 0; j < m_; ++j) {  // (20)
+    const double cap = x[j] / k_;
+    consider((x[m_ + j] - cap) / cap, [&] { return constraint_name(m_ + j); });
+  }
+  for (int j = 0; j <= m_; ++j) {
+    double linear = 0.0, angular = 0.0;
+    BlendAccelerations(x, j, linear, angular);
+    consider((linear - ka_) / ka_,
+             [&] { return constraint_name(linear_acceleration_row(j)); });
+    consider((angular - kalpha_) / kalpha_,
+             [&] { return constraint_name(angular_acceleration_row(j)); });
+  }
+  if (where != nullptr) *where = worst_name;
+  return worst;
+}
+
+}  // namespace slp::path
