@@ -8,7 +8,9 @@ add_library(slp_core
   src/feasible_point.cpp
   src/trust_region.cpp
   src/kkt.cpp
-  src/restoration.cpp)
+  src/restoration.cpp
+  src/derivatives.cpp
+  src/plugin.cpp)
 add_library(slp::core ALIAS slp_core)
 target_include_directories(slp_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
