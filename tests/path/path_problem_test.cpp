@@ -424,18 +424,23 @@ TEST(Generator, DeterministicAndAsSpecified) {
   EXPECT_THROW((void)GenerateRandomPath(0, 1), PathError);
 }
 
-// A pinned value guards against accidental changes to the generator (the
-// paths in tests and benchmarks depend on it).
-TEST(Generator, PinnedFirstValues) {
+// Pinned values guard against accidental changes to the generator (paths in
+// tests and benchmarks depend on it). Only +, -, *, /, sqrt produce these
+// numbers, so they are the same on every conforming platform.
+TEST(Generator, PinnedValues) {
   const PathSpec spec = GenerateRandomPath(3, 2024);
-  std::mt19937_64 engine(2024);
-  const double first = static_cast<double>(engine() >> 11) * 0x1.0p-53;
-  EXPECT_EQ(first, static_cast<double>(std::mt19937_64(2024)() >> 11) * 0x1.0p-53);
-  // Positions are sums of steps of 5-60 cm from the origin.
   EXPECT_EQ(spec.positions[0], Eigen::Vector3d::Zero());
-  const double d1 = spec.positions[1].norm();
-  EXPECT_GE(d1, 5.0);
-  EXPECT_LE(d1, 60.0);
+  EXPECT_EQ(spec.positions[1],
+            Eigen::Vector3d(37.076480406716549, 24.231669707231774,
+                            12.36250362726285));
+  EXPECT_EQ(spec.positions[3],
+            Eigen::Vector3d(62.22849209055169, 42.33482151639187,
+                            -24.877526486072881));
+  EXPECT_EQ(spec.axes[1], Eigen::Vector3d(0.97074896493412022,
+                                          0.019148850763319524,
+                                          -0.2393319213848806));
+  EXPECT_EQ(spec.angles[0], 0.18581601233784953);
+  EXPECT_EQ(spec.angles[2], 0.52009443766928809);
 }
 
 TEST(Performance, LargePathsAreLinearTime) {
