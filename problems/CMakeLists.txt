@@ -1,2 +1,3 @@
 add_subdirectory(path)
 add_subdirectory(nl)
+add_subdirectory(examples)
