@@ -1,3 +1,2 @@
 # Command-line tools.
-add_subdirectory(pathplan)
 add_subdirectory(slp)
