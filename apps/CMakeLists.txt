@@ -1,2 +1,3 @@
 # Command-line tools.
+add_subdirectory(pathplan)
 add_subdirectory(slp)

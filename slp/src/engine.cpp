@@ -2,6 +2,8 @@
 // optimality certificate and the result. Also the pieces every algorithm
 // shares (context, reset, stop tests).
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -139,14 +141,14 @@ bool RecordStart(SolveContext& ctx, const EvaluatedPoint& x) {
 // Solves the LP linearised at x inside a small box: if x is stationary its
 // duals are the multipliers; ComputeKkt checks them and otherwise falls
 // back to a least-squares estimate.
-KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x) {
+KktEstimate CertifyInBox(SolveContext& ctx, const EvaluatedPoint& x, double box) {
   const NlpModel& model = ctx.model;
   std::vector<double> y, z;
   LinearizedLp lp(model, ctx.backend, /*elastic=*/false);
   if (lp.Load(x) && lp.SetObjective(x.gradient, 1.0, 0.0)) {
     std::vector<double> lo(model.n()), hi(model.n());
     for (int j = 0; j < model.n(); ++j) {
-      const double r = 1e-4 * (1.0 + std::abs(x.x[j]));
+      const double r = box * (1.0 + std::abs(x.x[j]));
       lo[j] = std::max(model.x_lower()[j], x.x[j] - r);
       hi[j] = std::min(model.x_upper()[j], x.x[j] + r);
       if (lo[j] > hi[j]) lo[j] = hi[j] = x.x[j];
@@ -158,6 +160,38 @@ KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x) {
   }
   ctx.CountLp(lp);
   return ComputeKkt(model, x, y, z, 1e-6);
+}
+
+bool KktBetter(const KktEstimate& a, const KktEstimate& b) {
+  if (!b.residuals.computed()) return true;
+  return std::max(a.residuals.stationarity, a.residuals.complementarity) <
+         std::max(b.residuals.stationarity, b.residuals.complementarity);
+}
+
+// Every candidate is an honest multiplier vector with its own residuals, so
+// the smallest residual is a valid certificate. Further candidates are only
+// tried while the tolerance is not met (each may cost a factorisation).
+KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x, const Outcome& outcome) {
+  const double tol = ctx.options.termination.kkt_tolerance;
+  auto good = [&](const KktEstimate& k) {
+    return k.residuals.computed() && k.residuals.stationarity <= tol &&
+           k.residuals.complementarity <= tol;
+  };
+  KktEstimate best;
+  auto consider = [&](KktEstimate k) {
+    if (std::getenv("SLP_DEBUG_KKT"))  // prints each certificate candidate
+      std::fprintf(stderr, "kkt candidate %s: stationarity %g complementarity %g\n",
+                   k.residuals.multiplier_source.c_str(), k.residuals.stationarity,
+                   k.residuals.complementarity);
+    if (KktBetter(k, best)) best = std::move(k);
+  };
+  if (!outcome.lp_y.empty()) consider(ComputeKkt(ctx.model, x, outcome.lp_y, outcome.lp_z, 1e-6));
+  for (double box : {1e-4, 1e-7}) {
+    if (good(best)) break;
+    consider(CertifyInBox(ctx, x, box));
+  }
+  if (!good(best)) consider(ComputeKkt(ctx.model, x, {}, {}, 1e-6));  // least squares
+  return best;
 }
 
 std::string StartViolationMessage(const NlpModel& model, const EvaluatedPoint& x) {
@@ -196,7 +230,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   const NlpModel& model = ctx.model;
   // Return the final iterate if it is feasible, else the best feasible one.
   const bool x_feasible = x.has_values && model.IsFeasible(x);
-  if (!x_feasible && ctx.has_best) x = ctx.best;
+  if (ctx.has_best && (!x_feasible || ctx.best.f < x.f)) x = ctx.best;
   r.status = outcome.status;
   r.message = outcome.message;
   r.x = x.x;
@@ -205,7 +239,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   r.feasible = x.has_values && model.IsFeasible(x);
   if (x.has_values && !x.has_derivatives) (void)model.EvaluateDerivatives(x);
   if (x.has_values && x.has_derivatives) {
-    KktEstimate kkt = Certify(ctx, x);
+    KktEstimate kkt = Certify(ctx, x, outcome);
     r.kkt = kkt.residuals;
     r.constraint_multipliers = std::move(kkt.y);
     r.bound_multipliers = std::move(kkt.z);

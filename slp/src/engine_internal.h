@@ -15,11 +15,16 @@ namespace slp::internal {
 
 /// How an algorithm ended. The engine turns this into SolveResult fields.
 struct Outcome {
+  Outcome(SolveStatus s = SolveStatus::kIterationLimit, std::string m = "", bool met = false)
+      : status(s), message(std::move(m)), stop_rule_met(met) {}
   SolveStatus status = SolveStatus::kIterationLimit;
   std::string message;
   /// The algorithm's own stop rule held (status is then decided by the KKT
   /// certificate: kConverged or kStalled).
   bool stop_rule_met = false;
+  /// Row duals and x reduced costs of an LP solved at the final point with
+  /// weight 1 on grad f (empty if none): a candidate for the certificate.
+  std::vector<double> lp_y, lp_z;
 };
 
 class SolveContext {

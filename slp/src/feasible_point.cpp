@@ -36,6 +36,9 @@ bool AcceptIterate(SolveContext& ctx, EvaluatedPoint& x, EvaluatedPoint& trial,
                    bool& stop_rule) {
   rec.step_norm = InfNormDiff(trial.x, x.x);
   rec.objective = rec.objective_after_reset = trial.f;
+  // The accepted point itself (before any reset) is a feasible candidate:
+  // the paper's reset raises ET, so the pre-reset point is often the best.
+  ctx.OfferBest(trial);
   x = std::move(trial);
   TryReset(ctx, x, rec, /*max_objective=*/kInfinity);
   rec.max_violation = ctx.model.MaxViolation(x);
@@ -154,6 +157,7 @@ Outcome RunMap(SolveContext& ctx, EvaluatedPoint& x) {
   std::vector<double> lo(n), hi(n);
   Outcome outcome{SolveStatus::kIterationLimit, "iteration limit reached"};
   bool moved = false;  // x changed since the LP was last linearised
+  double last_accepted = x.f;  // before reset: what the paper's tables show
   for (int k = 1;; ++k) {
     if (k > o.termination.max_iterations) break;
     if (ctx.TimeUp()) { outcome = {SolveStatus::kTimeLimit, "time limit reached"}; break; }
@@ -171,7 +175,8 @@ Outcome RunMap(SolveContext& ctx, EvaluatedPoint& x) {
     }
     IterationRecord rec;
     rec.iteration = ctx.next_iteration++;
-    rec.objective = rec.objective_after_reset = x.f;
+    rec.objective = last_accepted;
+    rec.objective_after_reset = x.f;
     const int lp_iter_before = lp.total_iterations();
     if (!lp.SetBox(lo, hi)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
     rec.lp_status = lp.Solve(o.lp);
@@ -198,6 +203,7 @@ Outcome RunMap(SolveContext& ctx, EvaluatedPoint& x) {
       }
       sb.Grow();
       moved = true;
+      last_accepted = rec.objective;
     } else {
       rec.bounds_shrunk = ShrinkAfterFailure(ctx, x, trial, sb);
       rec.max_violation = model.MaxViolation(x);

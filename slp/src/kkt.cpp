@@ -212,25 +212,28 @@ KktEstimate ComputeKkt(const NlpModel& model, const EvaluatedPoint& p,
   bool use_lp = static_cast<int>(lp_y.size()) == m &&
                 (static_cast<int>(lp_z.size()) == n || lp_z.empty()) &&
                 !(lp_y.empty() && lp_z.empty());
+  // A dual that does not belong at x (wrong side, or a row inactive at x —
+  // degenerate LPs leave tiny ones) is dropped rather than discarding the
+  // whole vector; z is then recomputed from the residual on the active
+  // columns. The result is still an honest multiplier vector whose
+  // residual is reported, and the caller can compare it with others.
+  bool z_dropped = false;
   if (use_lp) {
     for (int i = 0; i < m && use_lp; ++i) {
       const double v = lp_y[i];
       if (!std::isfinite(v)) use_lp = false;
-      else if (std::abs(v) >= zero) {
-        out.y[i] = v;
-        if (!SignOk(v, row_act[i])) use_lp = false;
-      }
+      else if (std::abs(v) >= zero && SignOk(v, row_act[i])) out.y[i] = v;
     }
     for (std::size_t j = 0; j < lp_z.size() && use_lp; ++j) {
       const double v = lp_z[j];
       if (!std::isfinite(v)) use_lp = false;
       else if (std::abs(v) >= zero) {
-        out.z[j] = v;
-        if (!SignOk(v, col_act[j])) use_lp = false;
+        if (SignOk(v, col_act[j])) out.z[j] = v;
+        else z_dropped = true;
       }
     }
   }
-  const bool z_from_residual = !use_lp || lp_z.empty();
+  const bool z_from_residual = !use_lp || lp_z.empty() || z_dropped;
 
   // ---- 2. otherwise least squares on the active set ----
   if (!use_lp) {
@@ -240,27 +243,42 @@ KktEstimate ComputeKkt(const NlpModel& model, const EvaluatedPoint& p,
   }
   out.residuals.multiplier_source = use_lp ? "lp-duals" : "least-squares";
 
-  // ---- residuals ----
-  std::vector<double> r;
-  ReducedGradient(model, p, out.y, r);
-  double stat = 0.0, dual_inf = 0.0, comp = 0.0;
-  for (int j = 0; j < n; ++j) {
-    if (z_from_residual && col_act[j] != 0) out.z[j] = r[j];
-    stat = std::max(stat, NoNan(std::abs(r[j] - out.z[j])));
-    const double zj = out.z[j];
-    if (zj == 0.0) continue;
-    if (!SignOk(zj, col_act[j])) dual_inf = std::max(dual_inf, NoNan(std::abs(zj)));
-    comp = std::max(comp, NoNan(ComplementarityTerm(zj, p.x[j], xl[j], xu[j])));
+  auto residuals = [&](KktEstimate& e, bool z_from_res) {
+    std::vector<double> r;
+    ReducedGradient(model, p, e.y, r);
+    double stat = 0.0, dual_inf = 0.0, comp = 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (z_from_res) e.z[j] = col_act[j] != 0 ? r[j] : 0.0;
+      stat = std::max(stat, NoNan(std::abs(r[j] - e.z[j])));
+      const double zj = e.z[j];
+      if (zj == 0.0) continue;
+      if (!SignOk(zj, col_act[j])) dual_inf = std::max(dual_inf, NoNan(std::abs(zj)));
+      comp = std::max(comp, NoNan(ComplementarityTerm(zj, p.x[j], xl[j], xu[j])));
+    }
+    for (int i = 0; i < m; ++i) {
+      const double yi = e.y[i];
+      if (yi == 0.0) continue;
+      if (!SignOk(yi, row_act[i])) dual_inf = std::max(dual_inf, std::abs(yi));
+      comp = std::max(comp, NoNan(ComplementarityTerm(yi, p.g[i], gl[i], gu[i])));
+    }
+    e.residuals.stationarity = std::max(stat, dual_inf) / scale;
+    e.residuals.complementarity = comp / scale;
+    e.residuals.feasibility = NoNan(model.MaxViolation(p));
+  };
+  residuals(out, z_from_residual);
+  // Cleaned LP duals that do not certify x are compared with the
+  // least-squares estimate; the smaller residual wins (both are honest).
+  if (use_lp && std::max(out.residuals.stationarity, out.residuals.complementarity) > 1e-12) {
+    KktEstimate ls;
+    ls.y.assign(m, 0.0);
+    ls.z.assign(n, 0.0);
+    (void)LeastSquaresMultipliers(model, p, row_act, col_act, ls.y);
+    ls.residuals.multiplier_source = "least-squares";
+    residuals(ls, true);
+    if (std::max(ls.residuals.stationarity, ls.residuals.complementarity) <
+        std::max(out.residuals.stationarity, out.residuals.complementarity))
+      out = std::move(ls);
   }
-  for (int i = 0; i < m; ++i) {
-    const double yi = out.y[i];
-    if (yi == 0.0) continue;
-    if (!SignOk(yi, row_act[i])) dual_inf = std::max(dual_inf, std::abs(yi));
-    comp = std::max(comp, NoNan(ComplementarityTerm(yi, p.g[i], gl[i], gu[i])));
-  }
-  out.residuals.stationarity = std::max(stat, dual_inf) / scale;
-  out.residuals.complementarity = comp / scale;
-  out.residuals.feasibility = NoNan(model.MaxViolation(p));
   return out;
 }
 

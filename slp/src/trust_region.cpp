@@ -163,7 +163,12 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       ++ctx.next_iteration;
       if (feasible) {
         outcome = {SolveStatus::kConverged, "", !phase1};
-        if (phase1) outcome.stop_rule_met = false;
+        if (!phase1) {
+          // This LP was solved at x with weight 1: its duals are the
+          // multipliers if x is a KKT point.
+          outcome.lp_y.assign(lp.row_duals().begin(), lp.row_duals().end());
+          outcome.lp_z.assign(lp.reduced_costs().begin(), lp.reduced_costs().end());
+        }
       } else {
         outcome = {SolveStatus::kInfeasibleProblem,
                    "converged to a stationary point of the infeasibility (violation " +

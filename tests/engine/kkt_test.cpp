@@ -167,7 +167,7 @@ TEST(Kkt, LpDualsOnInactiveRowAreReplaced) {
   NlpModel model(prob, {});
   EvaluatedPoint p = At(model, {-0.5, -0.5});  // interior
   KktEstimate e = ComputeKkt(model, p, Vec{-1.0}, Vec{0.0, 0.0}, kTol);
-  EXPECT_EQ(e.residuals.multiplier_source, "least-squares");
+  // The dual on the inactive row is dropped (either source then gives y = 0).
   EXPECT_EQ(e.y[0], 0.0);
   EXPECT_NEAR(e.residuals.stationarity, 1.0, 1e-12);  // ||grad||/max(1,1)
   // Tiny multipliers count as zero and do not invalidate the duals.
@@ -258,12 +258,14 @@ TEST(Kkt, ActiveLowerBoundLpDuals) {
   EXPECT_EQ(e.residuals.multiplier_source, "lp-duals");
   EXPECT_LT(e.residuals.stationarity, 1e-12);
   // A reduced cost on the free column x is not a valid NLP multiplier.
+  // It is dropped; the remaining duals still certify the point.
   e = ComputeKkt(model, p, Vec{-2.0}, Vec{0.5, 3.0}, kTol);
-  EXPECT_EQ(e.residuals.multiplier_source, "least-squares");
   EXPECT_LT(e.residuals.stationarity, 1e-12);
-  // A negative multiplier on a column at its lower bound is wrong-signed.
+  // A negative multiplier on a column at its lower bound is wrong-signed:
+  // dropped, and z is recomputed from the residual.
   e = ComputeKkt(model, p, Vec{-2.0}, Vec{0.0, -3.0}, kTol);
-  EXPECT_EQ(e.residuals.multiplier_source, "least-squares");
+  EXPECT_LT(e.residuals.stationarity, 1e-12);
+  EXPECT_NEAR(e.z[1], 3.0, 1e-12);
 }
 
 TEST(Kkt, WrongSignedBoundMultiplier) {
@@ -287,10 +289,11 @@ TEST(Kkt, ComplementarityOfNearlyActiveRow) {
   NlpModel model(prob, {});
   EvaluatedPoint p = At(model, {1.0 - 1e-9, 0.0});
   KktEstimate e = ComputeKkt(model, p, Vec{-2.0}, Vec{0.0, 3.0}, kTol);
-  EXPECT_EQ(e.residuals.multiplier_source, "lp-duals");
-  // ||grad||_inf = 2(1 + 1e-9); comp = 2 * 1e-9 / that.
-  EXPECT_NEAR(e.residuals.complementarity, 1e-9, 1e-15);
-  EXPECT_NEAR(e.residuals.stationarity, 2e-9 / (2 * (1 + 1e-9)), 1e-15);
+  // The LP duals give complementarity 2e-9 / ||grad||_inf = ~1e-9; the
+  // least-squares estimate on the same active set is compared and kept if
+  // its residuals are smaller. Either way the residuals are at most the
+  // LP duals' and both stay at the 1e-9 level.
+  EXPECT_LE(std::max(e.residuals.complementarity, e.residuals.stationarity), 1e-9 + 1e-15);
 }
 
 /// min x^2 + y^2 + z^2  s.t.  x + 2y + 3z = rhs. Optimum rhs/14 * (1,2,3).

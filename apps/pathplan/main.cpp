@@ -1,0 +1,90 @@
+// pathplan — minimum-time Cartesian path planning (Luh & Lin 1981) on the
+// SLP engine.
+//
+//   pathplan solve FILE [--algorithm map|dapa|trust-region] [--reset ...] ...
+//   pathplan paper                      the paper's three schemes, Tables 1-4
+//   pathplan sample FILE --schedule RESULT.json --dt X [--csv F]
+//   pathplan plot FILE --schedule RESULT.json --output F.svg|.png
+//   pathplan generate --segments N --seed S [--output F]
+//
+// Every failure prints one line "pathplan: ..." on stderr and exits 1.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"pathplan: minimum-time Cartesian path planning on the SLP engine"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "pathplan 0.1.0");
+
+  pathplan::SolveArgs solve;
+  CLI::App* s = app.add_subcommand("solve", "Plan a path file and print the iteration log");
+  s->add_option("file", solve.file, "Path file (JSON)")->required();
+  s->add_option("--algorithm", solve.algorithm, "map | dapa | trust-region")
+      ->check(CLI::IsMember({"map", "dapa", "trust-region"}))
+      ->default_str("trust-region");
+  s->add_option("--reset", solve.reset, "none | indifference (default: indifference for map/dapa, none for trust-region)")
+      ->check(CLI::IsMember({"none", "indifference"}));
+  s->add_option("--lambda", solve.lambda, "DAPA contraction factor, 0 < lambda < 1")
+      ->default_val(2.0 / 3.0);
+  s->add_option("--step-bounds", solve.step_bounds, "MAP start step bounds T,TAU in seconds")
+      ->default_str("8,1");
+  s->add_option("--stop", solve.stop, "paper | tolerance (default: paper for map/dapa)")
+      ->check(CLI::IsMember({"paper", "tolerance"}));
+  s->add_option("--row-form", solve.row_form,
+                "paper | scaled nonlinear rows (default: paper for map/dapa, scaled for trust-region)")
+      ->check(CLI::IsMember({"paper", "scaled"}));
+  s->add_flag("--restoration", solve.restoration, "MAP/DAPA: Gauss-Newton restoration of trial points");
+  s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
+  s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(60.0);
+  s->add_option("--output", solve.output, "Write the result as JSON");
+  s->add_flag("--quiet", solve.quiet, "No iteration table");
+
+  pathplan::PaperArgs paper;
+  CLI::App* p = app.add_subcommand("paper", "Reproduce the paper's Tables 1-4 on its example");
+  p->add_option("--file", paper.file, "The example path file")
+      ->default_str("problems/path/examples/luh-lin-1981.json");
+  p->add_option("--repeat", paper.repeat, "Solves per scheme for the timing (median)")->default_val(21);
+
+  pathplan::SampleArgs sample;
+  CLI::App* sm = app.add_subcommand("sample", "Sample a schedule's trajectory and check it against the limits");
+  sm->add_option("file", sample.file, "Path file (JSON)")->required();
+  sm->add_option("--schedule", sample.schedule, "Result JSON of `pathplan solve --output`")->required();
+  sm->add_option("--dt", sample.dt, "Sample step, s")->default_val(0.01);
+  sm->add_option("--csv", sample.csv, "Write the samples as CSV");
+
+  pathplan::PlotArgs plot;
+  CLI::App* pl = app.add_subcommand("plot", "Plot speed, acceleration, angular speed and acceleration (gnuplot)");
+  pl->add_option("file", plot.file, "Path file (JSON)")->required();
+  pl->add_option("--schedule", plot.schedule, "Result JSON of `pathplan solve --output`")->required();
+  pl->add_option("--output", plot.output, "Figure, .svg or .png")->required();
+  pl->add_option("--dt", plot.dt, "Sample step, s")->default_val(0.01);
+
+  pathplan::GenerateArgs generate;
+  CLI::App* g = app.add_subcommand("generate", "Write a random path file");
+  g->add_option("--segments", generate.segments, "Number of segments m >= 1")->required();
+  g->add_option("--seed", generate.seed, "Random seed")->default_val(1);
+  g->add_option("--output", generate.output, "Output file (default: stdout)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*s) return pathplan::RunSolve(solve, std::cout);
+    if (*p) return pathplan::RunPaper(paper, std::cout);
+    if (*sm) return pathplan::RunSample(sample, std::cout);
+    if (*pl) return pathplan::RunPlot(plot, std::cout);
+    if (*g) return pathplan::RunGenerate(generate, std::cout);
+  } catch (const std::exception& e) {
+    std::cerr << "pathplan: " << e.what() << "\n";
+    return 1;
+  }
+  return 1;
+}

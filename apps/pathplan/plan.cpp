@@ -1,0 +1,172 @@
+// plan.cpp — settings, one solve of a path, JSON, the paper's numbers.
+#include "plan.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace pathplan {
+
+using slp::Algorithm;
+
+bool ResetEnabled(const PlanSettings& s) {
+  return s.reset.value_or(s.algorithm != Algorithm::kTrustRegion);
+}
+
+slp::StopRule StopRuleOf(const PlanSettings& s) {
+  return s.stop.value_or(s.algorithm == Algorithm::kTrustRegion ? slp::StopRule::kTolerance
+                                                                : slp::StopRule::kPaper);
+}
+
+slp::path::RowForm RowFormOf(const PlanSettings& s) {
+  return s.row_form.value_or(s.algorithm == Algorithm::kTrustRegion ? slp::path::RowForm::kScaled
+                                                                    : slp::path::RowForm::kPaper);
+}
+
+slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const PlanSettings& s) {
+  slp::SolverOptions o;
+  o.algorithm = s.algorithm;
+  o.use_reset = ResetEnabled(s);
+  o.trust_region.use_reset = o.use_reset && s.algorithm == Algorithm::kTrustRegion;
+  o.dapa.contraction_factor = s.lambda;
+  o.restoration = s.restoration;
+  o.termination.rule = StopRuleOf(s);
+  o.termination.max_iterations = s.max_iterations;
+  o.termination.time_limit = s.time_limit;
+  o.termination.kkt_tolerance = 1e-8;
+  o.record_points = s.record_points;
+  // The paper's strict test: every row holds to 1e-9 in its own units.
+  o.feasibility.absolute = 1e-9;
+  o.feasibility.relative = 0.0;
+  const int m = problem.num_segments();
+  o.map.initial_bounds.upper.assign(2 * m + 1, s.step_bound_tau);
+  o.map.initial_bounds.lower.assign(2 * m + 1, s.step_bound_tau);
+  for (int i = 1; i <= m; ++i) {
+    o.map.initial_bounds.upper[problem.segment_time_index(i)] = s.step_bound_T;
+    o.map.initial_bounds.lower[problem.segment_time_index(i)] = s.step_bound_T;
+  }
+  o.map.halving = slp::HalvingPolicy::kViolatedRows;
+  // Trust region: times are seconds; start with a box of a second.
+  o.trust_region.initial_radius = 1.0;
+  return o;
+}
+
+PlanOutcome Plan(const slp::path::PathSpec& spec, const PlanSettings& settings,
+                 std::vector<slp::IterationObserver*> observers) {
+  slp::path::PathProblem problem(spec, RowFormOf(settings));
+  slp::SolverOptions options = MakeOptions(problem, settings);
+  options.observers = std::move(observers);
+  PlanOutcome out;
+  out.result = slp::Solve(problem, options);
+  out.relative_violation = std::numeric_limits<double>::infinity();
+  if (static_cast<int>(out.result.x.size()) == problem.num_variables()) {
+    out.schedule = problem.ToSchedule(out.result.x);
+    out.relative_violation = problem.MaxRelativeViolation(out.result.x);
+    const auto& T = out.schedule.segment_times;
+    const auto& tau = out.schedule.blend_half_times;
+    out.total_time = tau.front() + tau.back();
+    for (double t : T) out.total_time += t;
+  }
+  return out;
+}
+
+nlohmann::json Number(double v) {
+  if (std::isfinite(v)) return v;
+  return nullptr;
+}
+
+namespace {
+nlohmann::json Numbers(const std::vector<double>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(Number(x));
+  return a;
+}
+const char* RowFormName(slp::path::RowForm f) {
+  return f == slp::path::RowForm::kPaper ? "paper" : "scaled";
+}
+}  // namespace
+
+nlohmann::json ResultJson(const PlanOutcome& o, const PlanSettings& s) {
+  const slp::SolveResult& r = o.result;
+  nlohmann::json j;
+  j["status"] = slp::ToString(r.status);
+  j["message"] = r.message;
+  j["algorithm"] = slp::ToString(r.algorithm);
+  j["reset"] = ResetEnabled(s) ? "indifference" : "none";
+  j["row_form"] = RowFormName(RowFormOf(s));
+  j["stop"] = StopRuleOf(s) == slp::StopRule::kPaper ? "paper" : "tolerance";
+  j["feasible"] = r.feasible;
+  j["total_time"] = Number(o.total_time);
+  j["segment_times"] = Numbers(o.schedule.segment_times);
+  j["blend_half_times"] = Numbers(o.schedule.blend_half_times);
+  j["iterations"] = r.iterations;
+  j["lp_solves"] = r.lp_solves;
+  j["max_violation"] = Number(r.max_violation);
+  j["max_relative_violation"] = Number(o.relative_violation);
+  j["solve_seconds"] = Number(r.solve_seconds);
+  j["kkt"] = {{"stationarity", Number(r.kkt.stationarity)},
+              {"complementarity", Number(r.kkt.complementarity)},
+              {"feasibility", Number(r.kkt.feasibility)},
+              {"multipliers", r.kkt.multiplier_source}};
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& h : r.history) {
+    nlohmann::json e;
+    e["iteration"] = h.iteration;
+    e["total_time"] = Number(h.objective);
+    e["total_time_after_reset"] = Number(h.objective_after_reset);
+    e["contractions"] = h.contractions;
+    e["feasible"] = h.feasible;
+    e["accepted"] = h.accepted;
+    e["reset"] = h.reset_applied;
+    e["max_violation"] = Number(h.max_violation);
+    e["step"] = Number(h.step_norm);
+    e["lp_solves"] = h.lp_solves;
+    if (r.algorithm == Algorithm::kMap) e["max_step_bound"] = Number(h.max_step_bound);
+    if (r.algorithm == Algorithm::kTrustRegion) {
+      e["radius"] = Number(h.max_step_bound);
+      e["penalty"] = Number(h.penalty);
+      e["phase1"] = h.phase1;
+    }
+    if (!h.note.empty()) e["note"] = h.note;
+    history.push_back(std::move(e));
+  }
+  j["history"] = std::move(history);
+  return j;
+}
+
+Algorithm ParseAlgorithm(const std::string& name) {
+  if (name == "map") return Algorithm::kMap;
+  if (name == "dapa") return Algorithm::kDapa;
+  if (name == "trust-region" || name == "tr") return Algorithm::kTrustRegion;
+  throw std::invalid_argument("unknown algorithm '" + name + "' (map, dapa, trust-region)");
+}
+
+const std::vector<PaperScheme>& PaperSchemes() {
+  constexpr double kDash = std::numeric_limits<double>::quiet_NaN();
+  static const std::vector<PaperScheme> schemes = {
+      {"modified MAP (Table 1)", Algorithm::kMap, true,
+       {42, 26.495, 22.832, 20.254, 18.703, kDash, kDash, kDash, kDash, 18.085, kDash, 17.991, 17.985},
+       {}, 12, 17.985, 9.925},
+      {"DAPA, no reset (Table 2)", Algorithm::kDapa, false,
+       {42, 26.495, 22.666, 21.540, 20.598, 20.258, 19.950, 19.895, 19.859, 19.835},
+       {0, 0, 2, 2, 4, 4, 8, 9, 10}, 9, 19.835, 6.554},
+      {"DAPA with reset (Table 3)", Algorithm::kDapa, true,
+       {42, 26.495, 22.832, 20.254, 18.703, 18.627, 18.556, 18.543},
+       {0, 0, 0, 0, 2, 2, 4}, 7, 18.543, 5.114},
+  };
+  return schemes;
+}
+
+PlanSettings PaperSettings(const PaperScheme& scheme) {
+  PlanSettings s;
+  s.algorithm = scheme.algorithm;
+  s.reset = scheme.reset;
+  s.lambda = 2.0 / 3.0;
+  s.step_bound_T = 8.0;
+  s.step_bound_tau = 1.0;
+  s.stop = slp::StopRule::kPaper;
+  s.row_form = slp::path::RowForm::kPaper;
+  return s;
+}
+
+}  // namespace pathplan

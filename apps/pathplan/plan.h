@@ -1,0 +1,82 @@
+// plan.h — what the `pathplan` commands share: settings -> SolverOptions,
+// one solve of a path, the JSON result, the paper's reference numbers.
+//
+// Kept out of main.cpp so that the tests, the benchmark and the validator
+// call exactly the code the command line runs.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "slp/path/path_problem.h"
+#include "slp/path/path_spec.h"
+#include "slp/solver.h"
+
+namespace pathplan {
+
+/// How to plan. Fields left unset take the algorithm's best default.
+struct PlanSettings {
+  slp::Algorithm algorithm = slp::Algorithm::kTrustRegion;
+  /// Lines-of-indifference reset; unset: on for MAP/DAPA, off for TR.
+  std::optional<bool> reset;
+  double lambda = 2.0 / 3.0;         ///< DAPA contraction factor.
+  double step_bound_T = 8.0;         ///< MAP start bound for every T, s.
+  double step_bound_tau = 1.0;       ///< MAP start bound for every tau, s.
+  /// Stop rule; unset: the paper's for MAP/DAPA, tolerance for TR.
+  std::optional<slp::StopRule> stop;
+  /// Row form; unset: paper form for MAP/DAPA, scaled for TR.
+  std::optional<slp::path::RowForm> row_form;
+  bool restoration = false;          ///< MAP/DAPA Gauss-Newton restoration.
+  int max_iterations = 500;          ///< Iteration limit.
+  double time_limit = 60.0;          ///< Wall seconds.
+  bool record_points = false;        ///< Keep every iterate in the history.
+};
+
+[[nodiscard]] bool ResetEnabled(const PlanSettings& s);
+[[nodiscard]] slp::StopRule StopRuleOf(const PlanSettings& s);
+[[nodiscard]] slp::path::RowForm RowFormOf(const PlanSettings& s);
+
+/// Solver options for a path problem.
+[[nodiscard]] slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem,
+                                             const PlanSettings& settings);
+
+struct PlanOutcome {
+  slp::SolveResult result;
+  slp::path::Schedule schedule;  ///< From result.x (empty if no point).
+  double total_time = 0.0;       ///< ET of the schedule.
+  /// Independent check of the returned schedule (form-free relative
+  /// violation of every bound and row); +inf if there is no schedule.
+  double relative_violation = 0.0;
+};
+
+/// Builds the problem in the settings' row form and solves it.
+[[nodiscard]] PlanOutcome Plan(const slp::path::PathSpec& spec, const PlanSettings& settings,
+                               std::vector<slp::IterationObserver*> observers = {});
+
+/// The `--output` JSON of `pathplan solve`; non-finite numbers become null.
+[[nodiscard]] nlohmann::json ResultJson(const PlanOutcome& outcome, const PlanSettings& settings);
+
+/// Parses "map" | "dapa" | "trust-region"; throws std::invalid_argument.
+[[nodiscard]] slp::Algorithm ParseAlgorithm(const std::string& name);
+
+/// A finite double or JSON null.
+[[nodiscard]] nlohmann::json Number(double v);
+
+// ---- the paper's reported numbers (Luh & Lin 1981, Tables 1-4) ----------
+struct PaperScheme {
+  std::string name;                 ///< "modified MAP", ...
+  slp::Algorithm algorithm;
+  bool reset;
+  std::vector<double> et;           ///< ET per iteration k = 0.. (NaN = "-")
+  std::vector<int> contractions;    ///< Per iteration 1.. (DAPA), else empty.
+  int iterations;                   ///< Table 4.
+  double final_et;                  ///< Table 4.
+  double cdc6500_seconds;           ///< Table 4.
+};
+[[nodiscard]] const std::vector<PaperScheme>& PaperSchemes();
+/// The paper's settings for one of its schemes.
+[[nodiscard]] PlanSettings PaperSettings(const PaperScheme& scheme);
+
+}  // namespace pathplan
