@@ -42,3 +42,6 @@ if(SLP_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# Install rules and the slp CMake package (find_package(slp CONFIG)).
+include(cmake/install.cmake)
