@@ -10,7 +10,8 @@ add_library(slp_core
   src/kkt.cpp
   src/restoration.cpp
   src/derivatives.cpp
-  src/plugin.cpp)
+  src/plugin.cpp
+  src/polish.cpp)
 add_library(slp::core ALIAS slp_core)
 target_include_directories(slp_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

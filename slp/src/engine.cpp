@@ -11,6 +11,7 @@
 
 #include "engine_internal.h"
 #include "kkt.h"
+#include "polish.h"
 
 namespace slp {
 namespace internal {
@@ -240,6 +241,21 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   if (x.has_values && !x.has_derivatives) (void)model.EvaluateDerivatives(x);
   if (x.has_values && x.has_derivatives) {
     KktEstimate kkt = Certify(ctx, x, outcome);
+    const double tol = ctx.options.termination.kkt_tolerance;
+    const bool kkt_ok = kkt.residuals.computed() && kkt.residuals.stationarity <= tol &&
+                        kkt.residuals.complementarity <= tol;
+    if (outcome.stop_rule_met && !kkt_ok && r.feasible &&
+        ctx.options.algorithm == Algorithm::kTrustRegion && ctx.options.trust_region.polish) {
+      KktEstimate polished;
+      if (PolishKkt(model, x, kkt, PolishOptions{}, &polished)) {
+        kkt = std::move(polished);
+        r.x = x.x;
+        r.objective = x.f;
+        r.max_violation = model.MaxViolation(x);
+        r.feasible = model.IsFeasible(x);
+        r.message = "KKT point polished by Newton's method on the active set";
+      }
+    }
     r.kkt = kkt.residuals;
     r.constraint_multipliers = std::move(kkt.y);
     r.bound_multipliers = std::move(kkt.z);

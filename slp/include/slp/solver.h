@@ -122,6 +122,11 @@ struct TrustRegionOptions {
   double steering_fraction = 0.1;     ///< Required share of the achievable
                                       ///< linearised infeasibility reduction.
   bool use_reset = false;             ///< Apply the problem's reset hook.
+  /// At a converged point whose KKT residual is above the tolerance, try
+  /// Newton's method on the active set's KKT system (finite-difference
+  /// Hessian) and keep the result only if it is feasible, not worse and
+  /// better certified.
+  bool polish = true;
 };
 
 struct FeasibilityTolerance {

@@ -1,0 +1,41 @@
+// polish.h (internal) — Newton's method on the KKT system of the active set.
+//
+// SLP converges quadratically to a vertex solution but only linearly where
+// fewer rows are active than there are free variables (the optimum of the
+// paper's own example is such a point). Function values stop resolving the
+// remaining error around sqrt(machine epsilon), so the first-order
+// residual stalls near 1e-8. PolishKkt takes a converged feasible point,
+// fixes its active set (rows within active_tolerance of a bound, columns at
+// a bound) and applies Newton's method to
+//     grad f(x) - J_A(x)^T y = 0   on the free columns,
+//     g_A(x) = b_A                 (the bound each active row sits on),
+// with the Hessian of the Lagrangian from finite differences of its
+// gradient (columns coloured by the Jacobian's sparsity), solved by a sparse
+// QR (SuiteSparse SPQR; rank deficiency allowed). A polished point is kept
+// only if it is feasible, its objective is not worse (beyond rounding), its
+// multipliers have the right signs, and its KKT residual is smaller.
+#pragma once
+
+#include "kkt.h"
+#include "nlp_model.h"
+
+namespace slp::internal {
+
+struct PolishOptions {
+  int max_newton_steps = 8;         ///< Newton iterations.
+  double active_tolerance = 1e-6;   ///< Slack (relative to 1 + |bound|) for "active".
+  double target = 1e-12;            ///< Stop when the scaled KKT residual is below.
+  /// Skip the polish when the Hessian would need more than this many
+  /// gradient/Jacobian evaluations (colours), e.g. a dense nonlinear objective
+  /// of a large problem.
+  int max_colors = 200;
+};
+
+/// x must be feasible, with values and derivatives; `current` its
+/// certificate. Returns true and replaces x and *polished when a better
+/// certified point was found; otherwise leaves x untouched.
+[[nodiscard]] bool PolishKkt(const NlpModel& model, EvaluatedPoint& x,
+                             const KktEstimate& current, const PolishOptions& options,
+                             KktEstimate* polished);
+
+}  // namespace slp::internal
