@@ -1,0 +1,156 @@
+// trust_region_test.cpp — the l1-penalty trust-region SLP and phase 1.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "slp/solver.h"
+#include "test_problems.h"
+
+namespace slp {
+namespace {
+
+using testing::SmallProblem;
+
+SolverOptions Tr() {
+  SolverOptions o;
+  o.algorithm = Algorithm::kTrustRegion;
+  o.termination.max_iterations = 500;
+  return o;
+}
+
+TEST(TrustRegion, ConvergesFromFeasibleStartOnCurvedConstraint) {
+  SmallProblem p = testing::Disk();
+  SolveResult r = Solve(p, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-7);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_LE(r.kkt.stationarity, 1e-6);
+}
+
+TEST(TrustRegion, ConvergesFromInfeasibleStart) {
+  // Far outside the disk: the penalty pulls the iterate back.
+  SmallProblem p = testing::Disk({2.0, -2.0});
+  SolverOptions o = Tr();
+  o.termination.kkt_tolerance = 1e-5;  // a tangent point: first-order rate
+  SolveResult r = Solve(p, o);
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-7);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_FALSE(r.history[0].feasible);
+}
+
+TEST(TrustRegion, NonVertexOptimumWithNonlinearObjective) {
+  // min (x-1)^2 + (y-2)^2 s.t. x + y <= 2: the LP never has (0.5, 1.5) as
+  // a vertex; the radius must shrink onto it.
+  SmallProblem p = testing::QuadraticNonVertex();
+  SolveResult r = Solve(p, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.x[0], 0.5, 1e-5);
+  EXPECT_NEAR(r.x[1], 1.5, 1e-5);
+  EXPECT_NEAR(r.objective, 0.5, 1e-8);
+}
+
+TEST(TrustRegion, TangentPointOfHyperbola) {
+  SmallProblem p = testing::Hyperbola({0.2, 0.3});  // infeasible: xy = 0.06
+  SolveResult r = Solve(p, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, 2.0, 1e-7);
+}
+
+TEST(TrustRegion, InfeasibleProblemIsReportedNotLooped) {
+  // x^2 + y^2 <= 1 and x + y >= 3 (linear): no feasible point.
+  SmallProblem p = testing::Disk({0.0, 0.0});
+  p.g.push_back([](auto x) { return x[0] + x[1]; });
+  p.dg.push_back([](auto, auto d) { d[0] = 1; d[1] = 1; });
+  p.gl.push_back(3.0);
+  p.gu.push_back(kInfinity);
+  p.linear = {false, true};
+  SolveResult r = Solve(p, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kInfeasibleProblem) << r.FullReport();
+  EXPECT_FALSE(r.success());
+  EXPECT_FALSE(r.feasible);
+  EXPECT_LT(r.iterations, 500);
+}
+
+TEST(TrustRegion, NonlinearlyInfeasibleProblem) {
+  // x^2 + y^2 <= 1 and (x-3)^2 + y^2 <= 1: disjoint disks.
+  SmallProblem p = testing::Disk({0.5, 0.0});
+  p.g.push_back([](auto x) { return (x[0] - 3) * (x[0] - 3) + x[1] * x[1]; });
+  p.dg.push_back([](auto x, auto d) { d[0] = 2 * (x[0] - 3); d[1] = 2 * x[1]; });
+  p.gl.push_back(-kInfinity);
+  p.gu.push_back(1.0);
+  SolveResult r = Solve(p, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kInfeasibleProblem) << r.FullReport();
+  EXPECT_FALSE(r.success());
+  EXPECT_LT(r.iterations, 500);
+}
+
+TEST(TrustRegion, UnboundedLpEarlyOn) {
+  // min -x - y with x, y free and only x^2 + y^2 <= 1: at the start (0,0)
+  // the row's gradient is 0, so the LP without a box is unbounded. The
+  // trust region bounds it.
+  SmallProblem p = testing::Disk({0.0, 0.0});
+  p.xl = {-kInfinity, -kInfinity};
+  p.xu = {kInfinity, kInfinity};
+  SolveResult r = Solve(p, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-7);
+}
+
+TEST(Dapa, UnboundedLpFallsBackToBoxAndSaysSo) {
+  SmallProblem p = testing::Disk({0.0, 0.0});
+  p.xl = {-kInfinity, -kInfinity};
+  p.xu = {kInfinity, kInfinity};
+  SolverOptions o;
+  o.algorithm = Algorithm::kDapa;
+  o.restoration = true;
+  o.termination.max_iterations = 200;
+  SolveResult r = Solve(p, o);
+  ASSERT_GE(r.history.size(), 2u);
+  EXPECT_NE(r.history[1].note.find("unbounded"), std::string::npos);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-5);
+}
+
+TEST(Phase1, MapAndDapaStartFromAnInfeasiblePoint) {
+  for (Algorithm a : {Algorithm::kMap, Algorithm::kDapa}) {
+    SmallProblem p = testing::Hyperbola({0.2, 0.3});
+    SolverOptions o;
+    o.algorithm = a;
+    o.restoration = true;
+    o.termination.kkt_tolerance = 1e-4;
+    SolveResult r = Solve(p, o);
+    EXPECT_TRUE(r.feasible) << ToString(a) << "\n" << r.FullReport();
+    EXPECT_NEAR(r.objective, 2.0, 1e-5) << ToString(a);
+    bool saw_phase1 = false;
+    for (const auto& h : r.history) saw_phase1 |= h.phase1;
+    EXPECT_TRUE(saw_phase1);
+  }
+}
+
+TEST(Phase1, InfeasibleProblemEndsWithClearStatus) {
+  SmallProblem p = testing::Disk({0.5, 0.0});
+  p.g.push_back([](auto x) { return (x[0] - 3) * (x[0] - 3) + x[1] * x[1]; });
+  p.dg.push_back([](auto x, auto d) { d[0] = 2 * (x[0] - 3); d[1] = 2 * x[1]; });
+  p.gl.push_back(-kInfinity);
+  p.gu.push_back(1.0);
+  SolverOptions o;
+  o.algorithm = Algorithm::kMap;
+  SolveResult r = Solve(p, o);
+  EXPECT_EQ(r.status, SolveStatus::kInfeasibleProblem) << r.FullReport();
+  EXPECT_FALSE(r.success());
+}
+
+TEST(TrustRegion, RecordsPenaltyAndRadius) {
+  SmallProblem p = testing::Disk({2.0, -2.0});
+  SolveResult r = Solve(p, Tr());
+  ASSERT_GE(r.history.size(), 2u);
+  for (std::size_t k = 1; k < r.history.size(); ++k) {
+    EXPECT_GT(r.history[k].penalty, 0.0);
+    EXPECT_GT(r.history[k].max_step_bound, 0.0);
+    EXPECT_EQ(r.history[k].iteration, static_cast<int>(k));
+  }
+}
+
+}  // namespace
+}  // namespace slp
