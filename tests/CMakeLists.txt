@@ -20,3 +20,31 @@ if(TARGET engine_tests)
 endif()
 slp_add_test_dir(path slp::path)
 slp_add_test_dir(nl slp_nl slp::slp nlohmann_json::nlohmann_json Eigen3::Eigen)
+slp_add_test_dir(reliability pathplan_validate_core slp_nl slp::path slp::slp)
+if(TARGET reliability_tests)
+  # Issue #8: the fuzz entry functions run in the normal suite on the corpus.
+  target_sources(reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz/fuzz_entries.cpp)
+  target_include_directories(reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+  add_dependencies(reliability_tests pathplan pathplan-validate)
+  target_compile_definitions(reliability_tests PRIVATE
+    SLP_PATHPLAN_EXE="$<TARGET_FILE:pathplan>"
+    SLP_VALIDATE_EXE="$<TARGET_FILE:pathplan-validate>"
+    SLP_SANITIZED=$<BOOL:${SLP_SANITIZE}>)
+  # Randomized validation (docs/reliability.md): 1e4 paths with the trust
+  # region, MAP and DAPA on every 10th; far fewer under the sanitizers.
+  if(SLP_SANITIZE)
+    set(_slp_validate_args --count 200 --subset-every 4)
+  else()
+    set(_slp_validate_args --count 10000 --subset-every 10)
+  endif()
+  add_test(NAME reliability.validate_random
+    COMMAND pathplan-validate ${_slp_validate_args} --seed 20240801 --jobs 1
+            --out-dir ${PROJECT_BINARY_DIR}/validate-failures)
+  set_tests_properties(reliability.validate_random PROPERTIES TIMEOUT 600)
+endif()
+slp_add_test_dir(bench pathplan_bench_core)
+slp_add_test_dir(pathplan pathplan_core)
+if(TARGET pathplan_tests)
+  add_dependencies(pathplan_tests pathplan)
+  target_compile_definitions(pathplan_tests PRIVATE PATHPLAN_EXE="$<TARGET_FILE:pathplan>")
+endif()
