@@ -36,29 +36,6 @@ std::string ReadAll(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// maximize x0^2 + x1^2 + x1  s.t. 1 <= x0 + x1 <= 2 (range),
-// x0 - x1 = 0.5 (equality), -1 <= x0 <= 3, x1 >= 0; x0 = (1, 0.5).
-const char* kCraftedNl =
-    "g3 1 1 0\t# problem crafted\n"
-    " 2 2 1 1 1\t# vars, constraints, objectives, ranges, eqns\n"
-    " 0 1\t# nonlinear constraints, objectives\n"
-    " 0 0\t# network constraints: nonlinear, linear\n"
-    " 0 2 0\t# nonlinear vars in constraints, objectives, both\n"
-    " 0 0 0 1\t# linear network variables; functions; arith, flags\n"
-    " 0 0 0 0 0\t# discrete variables: binary, integer, nonlinear (b,c,o)\n"
-    " 4 2\t# nonzeros in Jacobian, gradients\n"
-    " 0 0\t# max name lengths: constraints, variables\n"
-    " 0 0 0 0 0\t# common exprs: b,c,o,c1,o1\n"
-    "C0\nn0\nC1\nn0\n"
-    "O0 1\no0\no5\nv0\nn2\no5\nv1\nn2\n"
-    "x2\n0 1\n1 0.5\n"
-    "r\n0 1 2\n4 0.5\n"
-    "b\n0 -1 3\n2 0\n"
-    "k1\n2\n"
-    "J0 2\n0 1\n1 1\n"
-    "J1 2\n0 1\n1 -1\n"
-    "G0 2\n0 0\n1 1\n";
-
 // minimize log(x0) with x0 free; x0 = 2.
 const char* kLogNl =
     "g3 1 1 0\t# problem logtest\n"

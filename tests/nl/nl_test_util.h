@@ -3,7 +3,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -29,6 +31,37 @@ inline std::string ScratchDir(const std::string& name) {
       std::filesystem::path(SLP_BINARY_DIR) / "tests" / "nl_scratch" / name;
   std::filesystem::create_directories(p);
   return p.string();
+}
+
+/// Writes `text` to ScratchDir(dir)/name and returns the path.
+inline std::string WriteScratchFile(const std::string& dir, const std::string& name,
+                                    const std::string& text) {
+  std::string path = ScratchDir(dir) + "/" + name;
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  return path;
+}
+
+/// The whole file (empty if unreadable).
+inline std::string ReadFileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// A shared library that is certainly loaded (libstdc++ or libm) and has no
+/// slp entry points, found through /proc/self/maps.
+inline std::string SomeSharedLibrary() {
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);) {
+    const auto pos = line.find('/');
+    if (pos == std::string::npos) continue;
+    const std::string path = line.substr(pos);
+    if (path.find("libstdc++.so") != std::string::npos ||
+        path.find("libm.so") != std::string::npos) {
+      return path;
+    }
+  }
+  return "";
 }
 
 /// One CSV record split on commas, honouring double quotes.
@@ -90,5 +123,29 @@ inline std::vector<std::string> NlFiles() {
   std::sort(files.begin(), files.end());
   return files;
 }
+
+// A hand-written .nl model (text format):
+// maximize x0^2 + x1^2 + x1  s.t. 1 <= x0 + x1 <= 2 (range),
+// x0 - x1 = 0.5 (equality), -1 <= x0 <= 3, x1 >= 0; x0 = (1, 0.5).
+inline constexpr const char* kCraftedNl =
+    "g3 1 1 0\t# problem crafted\n"
+    " 2 2 1 1 1\t# vars, constraints, objectives, ranges, eqns\n"
+    " 0 1\t# nonlinear constraints, objectives\n"
+    " 0 0\t# network constraints: nonlinear, linear\n"
+    " 0 2 0\t# nonlinear vars in constraints, objectives, both\n"
+    " 0 0 0 1\t# linear network variables; functions; arith, flags\n"
+    " 0 0 0 0 0\t# discrete variables: binary, integer, nonlinear (b,c,o)\n"
+    " 4 2\t# nonzeros in Jacobian, gradients\n"
+    " 0 0\t# max name lengths: constraints, variables\n"
+    " 0 0 0 0 0\t# common exprs: b,c,o,c1,o1\n"
+    "C0\nn0\nC1\nn0\n"
+    "O0 1\no0\no5\nv0\nn2\no5\nv1\nn2\n"
+    "x2\n0 1\n1 0.5\n"
+    "r\n0 1 2\n4 0.5\n"
+    "b\n0 -1 3\n2 0\n"
+    "k1\n2\n"
+    "J0 2\n0 1\n1 1\n"
+    "J1 2\n0 1\n1 -1\n"
+    "G0 2\n0 0\n1 1\n";
 
 }  // namespace slp_nl_test
