@@ -75,7 +75,15 @@ PlanSettings SettingsFrom(const SolveArgs& a) {
 
 int RunSolve(const SolveArgs& args, std::ostream& out) {
   const PlanSettings settings = SettingsFrom(args);
-  const slp::path::PathSpec spec = slp::path::ReadPathFile(args.file);
+  slp::path::PathSpec spec = slp::path::ReadPathFile(args.file);
+  if (!args.start.empty()) {
+    if (args.start.size() != 2 || !(args.start[0] > 0) || !(args.start[1] > 0) ||
+        !std::isfinite(args.start[0]) || !std::isfinite(args.start[1]))
+      throw std::invalid_argument("--start takes two positive numbers T,TAU");
+    const int m = spec.num_segments();
+    spec.initial = slp::path::Schedule{std::vector<double>(m, args.start[0]),
+                                       std::vector<double>(m + 1, args.start[1])};
+  }
   slp::TableLogger logger(out, settings.algorithm);
   std::vector<slp::IterationObserver*> observers;
   if (!args.quiet) observers.push_back(&logger);

@@ -23,6 +23,7 @@ struct SolveArgs {
   bool restoration = false;
   int max_iterations = 500;
   double time_limit = 60.0;
+  std::vector<double> start;  ///< Empty or {T, TAU}: overrides the file's start.
   std::string output;
   bool quiet = false;
 };

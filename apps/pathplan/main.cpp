@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   s->add_option("--lambda", solve.lambda, "DAPA contraction factor, 0 < lambda < 1")
       ->default_val(2.0 / 3.0);
   s->add_option("--step-bounds", solve.step_bounds, "MAP start step bounds T,TAU in seconds")
-      ->default_str("8,1");
+      ->expected(2)->delimiter(',')->default_str("8,1");
   s->add_option("--stop", solve.stop, "paper | tolerance (default: paper for map/dapa)")
       ->check(CLI::IsMember({"paper", "tolerance"}));
   s->add_option("--row-form", solve.row_form,
@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   s->add_flag("--restoration", solve.restoration, "MAP/DAPA: Gauss-Newton restoration of trial points");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
   s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(60.0);
+  s->add_option("--start", solve.start, "Start from T,TAU for every segment and blend (may be infeasible)")
+      ->expected(2)->delimiter(',');
   s->add_option("--output", solve.output, "Write the result as JSON");
   s->add_flag("--quiet", solve.quiet, "No iteration table");
 
