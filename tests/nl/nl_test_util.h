@@ -26,10 +26,17 @@ inline std::string NlDir() {
 }
 
 /// A scratch directory under the build tree (created on demand).
+/// Tests copy (and cut up) the shared .nl files here, so the directory also
+/// gets a copy of their README.md: its licence notice travels with copies.
 inline std::string ScratchDir(const std::string& name) {
   std::filesystem::path p =
       std::filesystem::path(SLP_BINARY_DIR) / "tests" / "nl_scratch" / name;
   std::filesystem::create_directories(p);
+  const std::filesystem::path notice = p / "README.md";
+  if (!std::filesystem::exists(notice)) {
+    std::error_code ec;
+    std::filesystem::copy_file(std::filesystem::path(NlDir()) / "README.md", notice, ec);
+  }
   return p.string();
 }
 
