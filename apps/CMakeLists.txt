@@ -1,3 +1,4 @@
 # Command-line tools.
 add_subdirectory(pathplan)
 add_subdirectory(slp)
+add_subdirectory(slp-study)
