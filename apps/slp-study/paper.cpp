@@ -122,18 +122,20 @@ int RunPaperStudy(const PaperStudyArgs& args, std::ostream& out) {
     if (!m.paper) continue;
     d << "# ours: " << m.name << "\n";
     for (std::size_t k = 0; k < m.outcome.result.history.size(); ++k) {
-      d << k << ' ' << m.outcome.result.history[k].objective << '\n';
+      d << k << ' ' << m.outcome.result.history[k].objective << ' '
+        << std::max(1e-6, m.outcome.result.history[k].objective - tr_et) << '\n';
       ymax = std::max(ymax, m.outcome.result.history[k].objective);
     }
     d << "\n\n# paper: " << m.name << "\n";
-    for (std::size_t k = 0; k < m.paper->et.size(); ++k) d << k << ' ' << PaperValue(*m.paper, k) << '\n';
+    for (std::size_t k = 0; k < m.paper->et.size(); ++k)
+      d << k << ' ' << PaperValue(*m.paper, k) << ' ' << std::max(1e-6, PaperValue(*m.paper, k) - tr_et) << '\n';
     d << "\n\n";
     kmax = std::max<int>(kmax, static_cast<int>(std::max(m.outcome.result.history.size(), m.paper->et.size())) - 1);
   }
   std::ofstream(data) << d.str();
   std::ostringstream s;
-  s << GnuplotTerminal(output, 1050, 420);
-  s << "set multiplot layout 1,3 title 'Luh & Lin (1981) example: ET per iteration, ours (lines) and the "
+  s << GnuplotTerminal(output, 1050, 720);
+  s << "set multiplot layout 2,3 title 'Luh & Lin (1981) example: ET per iteration, ours (lines) and the "
        "paper (circles); dashed: trust-region optimum "
     << F(tr_et) << " s'\n";
   s << "set grid\nset xlabel 'iteration k'\nset ylabel 'ET (s)'\nset xrange [0:" << kmax << "]\nset yrange [16:"
@@ -147,6 +149,16 @@ int RunPaperStudy(const PaperStudyArgs& args, std::ostream& out) {
     s << "plot " << q << " index " << block << " using 1:2 with linespoints pt 7 ps 0.6 lw 2 title 'ours', \\\n"
       << "     '' index " << block + 1 << " using 1:2 with points pt 6 ps 1.4 lw 1.5 title 'paper', \\\n"
       << "     " << F(tr_et, 6) << " with lines dt 2 lw 1.5 lc rgb 'gray40' notitle\n";
+    block += 2;
+  }
+  // Second row: the gap to the trust-region optimum, log scale.
+  s << "set logscale y\nset format y '1e%T'\nset yrange [1e-3:100]\nset ylabel 'ET - trust-region optimum (s)'\n";
+  block = 0;
+  for (const Measured& m : rows) {
+    if (!m.paper) continue;
+    s << "set title '" << m.name << ": gap'\n";
+    s << "plot " << q << " index " << block << " using 1:3 with linespoints pt 7 ps 0.6 lw 2 title 'ours', \\\n"
+      << "     '' index " << block + 1 << " using 1:3 with points pt 6 ps 1.4 lw 1.5 title 'paper'\n";
     block += 2;
   }
   s << "unset multiplot\n";

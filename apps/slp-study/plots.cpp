@@ -167,15 +167,33 @@ PlotOutcome PlotConvergence(const std::vector<const Record*>& runs, const std::m
   const std::string q = GnuplotQuote(fs::absolute(data).string());
   bool multi_problem = false;
   for (const Record* r : runs) multi_problem = multi_problem || r->problem != runs.front()->problem;
+  // Legend: leave out the label parts that every selected run shares.
+  auto parts = [](const std::string& label) {
+    std::vector<std::string> v;
+    std::stringstream in(label);
+    std::string item;
+    while (std::getline(in, item, ',')) v.push_back(item);
+    return v;
+  };
+  std::map<std::string, std::size_t> part_count;
+  for (const Record* r : runs)
+    for (const std::string& p : parts(r->label)) ++part_count[p];
+  auto short_label = [&](const Record& r) {
+    std::string out;
+    for (const std::string& p : parts(r.label))
+      if (runs.size() == 1 || part_count[p] < runs.size()) out += (out.empty() ? "" : ",") + p;
+    return out;
+  };
   auto series = [&](int column) {
     std::ostringstream p;
     p << "plot ";
     for (std::size_t i = 0; i < runs.size(); ++i) {
       const Record& r = *runs[i];
-      std::string name = r.algorithm + " " + r.label + (r.start == "given" ? "" : " " + r.start);
+      const std::string label = short_label(r);
+      std::string name = r.algorithm + (label.empty() ? "" : " " + label) + (r.start == "given" ? "" : " " + r.start);
       if (multi_problem) name = r.problem + " " + name;
       p << (i ? ", \\\n     " : "") << (i ? "''" : q) << " index " << i << " using 1:" << column
-        << " with linespoints pt 7 ps 0.4 lw 1.5 title " << Title(name);
+        << " with lines lw 1.5 title " << Title(name);
     }
     return p.str() + "\n";
   };
@@ -219,23 +237,31 @@ PlotOutcome PlotSweep(const std::vector<const Record*>& runs, const std::string&
   };
   std::map<std::string, std::map<double, Point>> series;
   std::vector<std::string> order;
+  // "name[i]" picks entry i of a pair parameter.
+  std::string name_only = param;
+  std::size_t entry = 0;
+  if (const auto br = param.find('['); br != std::string::npos && param.back() == ']') {
+    name_only = param.substr(0, br);
+    entry = static_cast<std::size_t>(std::stoul(param.substr(br + 1)));
+  }
   for (const Record* r : runs) {
     const nlohmann::json& settings = r->raw.value("settings", nlohmann::json::object());
-    if (!settings.contains(param)) continue;
-    const nlohmann::json& v = settings[param];
+    if (!settings.contains(name_only)) continue;
+    const nlohmann::json& v = settings[name_only];
     double x;
     if (v.is_number()) x = v.get<double>();
-    else if (v.is_array() && !v.empty() && v[0].is_number()) x = v[0].get<double>();
+    else if (v.is_array() && entry < v.size() && v[entry].is_number()) x = v[entry].get<double>();
     else if (v.is_boolean()) x = v.get<bool>() ? 1 : 0;
     else throw StudyError("plot sweep: setting " + param + " is not numeric");
     std::string rest;
     for (auto it = settings.begin(); it != settings.end(); ++it) {
-      if (it.key() == param) continue;
+      if (it.key() == name_only) continue;
       // Only settings that vary are in the label; keep the series name short.
       if (r->label.find(it.key() + "=") == std::string::npos) continue;
       rest += (rest.empty() ? "" : ",") + it.key() + "=" + ValueText(it.value());
     }
-    const std::string name = r->algorithm + (rest.empty() ? "" : " " + rest);
+    const std::string tag = r->raw.value("tag", std::string());
+    const std::string name = r->algorithm + (tag.empty() ? "" : "#" + tag) + (rest.empty() ? "" : " " + rest);
     if (!series.count(name)) order.push_back(name);
     Point& p = series[name][x];
     p.iterations.push_back(r->iterations);

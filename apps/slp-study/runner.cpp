@@ -51,6 +51,7 @@ json RunOne(const Study& study, const Run& run) {
   for (const Setting& s : run.settings) settings[s.name] = s.value;
   j["settings"] = settings;
   j["label"] = run.label;
+  if (!run.tag.empty()) j["tag"] = run.tag;
   j["start"] = run.start.id;
   if (problem.reference) j["reference"] = *problem.reference;
   try {
@@ -223,8 +224,9 @@ RunnerReport RunStudy(const Study& study, const RunnerOptions& opt) {
       }
       const auto now = Clock::now();
       if (progress == 2 ||
-          (progress == 1 && (now - last_line > std::chrono::seconds(5) ||
-                             report.ran - last_reported >= std::max<std::size_t>(1, todo / 10)))) {
+          (progress == 1 && (now - last_line > std::chrono::seconds(10) ||
+                             (now - last_line > std::chrono::seconds(1) &&
+                              report.ran - last_reported >= std::max<std::size_t>(1, todo / 10))))) {
         draw(false);
         last_line = now;
         last_reported = report.ran;

@@ -453,9 +453,14 @@ Study ParseStudy(const json& doc, const std::filesystem::path& base_dir, const s
     if (a.is_string()) {
       label = a.get<std::string>();
     } else {
-      CheckKeys(c, f, a, {"name", "grid", "label"});
+      CheckKeys(c, f, a, {"name", "grid", "tag"});
       if (!a.contains("name")) c.Fail(f, "needs \"name\" (map, dapa, trust-region)");
       label = String(c, f + ".name", a["name"]);
+      if (a.contains("tag")) {
+        spec.tag = String(c, f + ".tag", a["tag"]);
+        if (spec.tag.empty() || spec.tag.find_first_of("|#;,:=\n") != std::string::npos)
+          c.Fail(f + ".tag", "must be non-empty, without | # ; , : = or newlines");
+      }
       if (a.contains("grid")) own = ParseGrid(c, f + ".grid", a["grid"]);
     }
     try {
@@ -541,11 +546,14 @@ std::vector<Run> ExpandRuns(const Study& study, std::vector<std::string>* notes)
           settings_text += (settings_text.empty() ? "" : ";") + item;
           if (axes[a]->values.size() > 1) label += (label.empty() ? "" : ",") + item;
         }
-        r.label = label.empty() ? "default" : label;
+        r.tag = alg.tag;
+        r.label = alg.tag.empty() ? (label.empty() ? "default" : label)
+                                  : alg.tag + (label.empty() ? "" : ":" + label);
         for (const StartSpec& st : study.starts) {
           Run rr = r;
           rr.start = st;
-          rr.key = problem.id + "|" + slp::ToString(alg.algorithm) + "|" + settings_text + "|" + st.id;
+          rr.key = problem.id + "|" + slp::ToString(alg.algorithm) + (alg.tag.empty() ? "" : "#" + alg.tag) + "|" +
+                   settings_text + "|" + st.id;
           if (!keys_here.insert(rr.key).second) continue;
           rr.index = runs.size();
           runs.push_back(std::move(rr));

@@ -72,6 +72,9 @@ struct GridAxis {
 
 struct AlgorithmSpec {
   slp::Algorithm algorithm = slp::Algorithm::kTrustRegion;
+  /// Optional "tag" telling apart several entries of one algorithm (e.g. two
+  /// sweep families); it is part of the run key and the label.
+  std::string tag;
   /// Axes in canonical parameter order (the study-wide grid merged with
   /// the algorithm's own; parameters that do not apply are left out).
   std::vector<GridAxis> grid;
@@ -93,11 +96,14 @@ struct Setting {
 
 struct Run {
   std::size_t index = 0;  ///< Position in the expansion (sharding uses it).
-  std::string key;        ///< Stable identity: problem|algorithm|settings|start.
+  std::string key;        ///< Stable identity: problem|algorithm[#tag]|settings|start.
   std::size_t problem = 0;  ///< Index into Study::problems.
   slp::Algorithm algorithm = slp::Algorithm::kTrustRegion;
   std::vector<Setting> settings;  ///< Every set parameter, canonical order.
-  std::string label;  ///< Parameters that vary in the grid ("default" if none).
+  std::string tag;    ///< The algorithm entry's tag ("" if none).
+  /// "TAG:" (if tagged) + the parameters that vary in the grid
+  /// ("default" if neither).
+  std::string label;
   StartSpec start;
 };
 

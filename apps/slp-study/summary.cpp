@@ -140,8 +140,16 @@ std::vector<SummaryRow> Summarize(const std::vector<Record>& records, const std:
     std::vector<const Record*> runs;
   };
   std::map<std::string, Group> groups;
-  std::map<std::string, std::size_t> label_order;
-  for (const Record& r : records) label_order.emplace(r.algorithm + "\n" + r.label, label_order.size());
+  // Settings in study order: the smallest combination index of their runs
+  // (records without an index: order of appearance).
+  std::map<std::string, double> label_order;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const Record& r = records[i];
+    const double rank = r.raw.contains("index") && r.raw["index"].is_number() ? r.raw["index"].get<double>()
+                                                                              : 1e18 + static_cast<double>(i);
+    auto [it, fresh] = label_order.emplace(r.algorithm + "\n" + r.label, rank);
+    if (!fresh) it->second = std::min(it->second, rank);
+  }
   for (const Record& r : records) {
     const std::string problem = across ? "(all)" : r.problem;
     const std::string id = problem + "\n" + r.algorithm + "\n" + r.label;
@@ -176,6 +184,12 @@ std::vector<SummaryRow> Summarize(const std::vector<Record>& records, const std:
         if (auto b = best.find(r->problem); b != best.end()) gap.push_back(RelativeGap(*r->objective, b->second));
       }
     }
+    std::map<std::string, int> count;
+    for (const Record* r : g->runs) ++count[r->status];
+    std::vector<std::pair<int, std::string>> by;
+    for (const auto& [st, n] : count) by.push_back({-n, st});
+    std::sort(by.begin(), by.end());
+    for (const auto& [n, st] : by) row.statuses += (row.statuses.empty() ? "" : ", ") + st + " " + std::to_string(-n);
     row.success_rate = row.runs ? static_cast<double>(row.converged) / row.runs : 0.0;
     row.median_iterations = Median(it);
     row.worst_iterations = *std::max_element(it.begin(), it.end());
@@ -222,28 +236,31 @@ std::string MdField(const std::string& s) {
 void WriteSummaryCsv(std::ostream& out, const std::vector<SummaryRow>& rows) {
   out << "problem,algorithm,setting,runs,converged,success_rate,feasible,median_iterations,worst_iterations,"
          "median_lp_solves,worst_lp_solves,median_objective,best_known,median_gap,worst_gap,median_seconds,"
-         "worst_seconds\n";
+         "worst_seconds,statuses\n";
   for (const SummaryRow& r : rows) {
     out << CsvField(r.problem) << ',' << CsvField(r.algorithm) << ',' << CsvField(r.label) << ',' << r.runs << ','
         << r.converged << ',' << Fmt(r.success_rate, "%.4g") << ',' << r.feasible << ','
         << Fmt(r.median_iterations) << ',' << Fmt(r.worst_iterations) << ',' << Fmt(r.median_lp_solves) << ','
         << Fmt(r.worst_lp_solves) << ',' << Fmt(r.median_objective, "%.10g") << ','
         << Fmt(r.best_known, "%.10g") << ',' << Fmt(r.median_gap, "%.3e") << ',' << Fmt(r.worst_gap, "%.3e")
-        << ',' << Fmt(r.median_seconds, "%.4g") << ',' << Fmt(r.worst_seconds, "%.4g") << '\n';
+        << ',' << Fmt(r.median_seconds, "%.4g") << ',' << Fmt(r.worst_seconds, "%.4g") << ','
+        << CsvField(r.statuses) << '\n';
   }
 }
 
 void WriteSummaryMarkdown(std::ostream& out, const std::vector<SummaryRow>& rows) {
   out << "| problem | algorithm | setting | runs | converged | feasible | iterations median / worst "
-         "| LP solves median / worst | objective (median) | rel. gap median / worst | time median / worst (s) |\n";
-  out << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "| LP solves median / worst | objective (median) | rel. gap median / worst | time median / worst (s) "
+         "| statuses |\n";
+  out << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const SummaryRow& r : rows) {
     out << "| " << MdField(r.problem) << " | " << r.algorithm << " | " << MdField(r.label) << " | " << r.runs
         << " | " << r.converged << " (" << Fmt(100.0 * r.success_rate, "%.0f") << " %) | " << r.feasible << " | "
         << Fmt(r.median_iterations) << " / " << Fmt(r.worst_iterations) << " | " << Fmt(r.median_lp_solves)
         << " / " << Fmt(r.worst_lp_solves) << " | " << Fmt(r.median_objective, "%.6f") << " | "
         << (std::isnan(r.median_gap) ? "-" : Fmt(r.median_gap, "%.2e") + " / " + Fmt(r.worst_gap, "%.2e"))
-        << " | " << Fmt(r.median_seconds, "%.3g") << " / " << Fmt(r.worst_seconds, "%.3g") << " |\n";
+        << " | " << Fmt(r.median_seconds, "%.3g") << " / " << Fmt(r.worst_seconds, "%.3g") << " | " << r.statuses
+        << " |\n";
   }
 }
 

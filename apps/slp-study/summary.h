@@ -53,6 +53,7 @@ struct SummaryRow {
   int runs = 0;
   int converged = 0;
   int feasible = 0;       ///< Runs that ended on a feasible point.
+  std::string statuses;   ///< "stalled 2, iteration_limit 1" (most frequent first).
   double success_rate = 0.0;  ///< converged / runs.
   double median_iterations = 0.0, worst_iterations = 0.0;
   double median_lp_solves = 0.0, worst_lp_solves = 0.0;
