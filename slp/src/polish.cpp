@@ -1,12 +1,707 @@
-// polish.cpp — placeholder until the active-set Newton polish lands: it
-// never changes the point, so results are exactly the unpolished ones.
+// polish.cpp — active-set Newton polish of a converged point (see polish.h).
+//
+// Outline:
+//  1. Active set at the start point x0: rows within active_tolerance of a
+//     finite bound (A; the row's target is that bound), columns at a bound
+//     (fixed there; every other column is free, F).
+//  2. Newton's method on  (grad f - J_A^T y)_F = 0,  g_A(x) = t_A  in the
+//     unknowns (x_F, y_A). Each step solves the square, possibly
+//     rank-deficient system
+//         [ H_FF   -J_AF^T ] [ d_F   ]   [ -grad f_F   ]
+//         [ J_AF    0      ] [ y_new ] = [ -(g_A - t_A)]
+//     by SPQR's least-squares basic solution, after equilibrating rows (inf
+//     norm) and columns (2-norm). H is the Hessian of the Lagrangian at the
+//     current (x, y), by forward differences of the gradient and Jacobian.
+//  3. The Hessian: columns are grouped so that no active nonlinear row (and,
+//     if the objective is nonlinear, no pair at all) contains two columns of
+//     a group; one derivative evaluation per group then gives every entry
+//     d J_ik / d x_j of the rows i containing j, attributed to the unique
+//     perturbed column j in row i. H_cj = sum_i -y_i dJ_ic/dx_j (+ d grad_c
+//     / d x_j). Cost per Newton step: #groups derivative evaluations plus
+//     O(sum over perturbed columns of their rows' lengths).
+//  4. A full step is kept only if every free column stays within its bounds,
+//     the point evaluates and every inactive row stays within its allowance
+//     (its violation at x0 plus 1e-12 (1 + |bound|): the polish never makes
+//     a row more infeasible, even inside the feasibility tolerance);
+//     otherwise the Newton loop stops (no cut-back: near a KKT point of this
+//     active set a blocked step means the active set is wrong).
+//  5. The best iterate (smallest Newton residual among those with every row
+//     within its allowance and f not raised) is checked: multipliers of the
+//     right signs, model.IsFeasible, and ComputeKkt with these multipliers
+//     must report a smaller residual than `current`.
+//  6. One retry from x0 with a smaller active set, if the first run's best
+//     iterate had wrong-signed multipliers (those rows/columns are
+//     released), or if some row ended outside its allowance: then the
+//     active rows' equations were inconsistent (dependent rows with
+//     different slacks — a weakly active row that is really inactive), and
+//     the active rows not on their target at x0 are released (or, if there
+//     are none, the rows that ended outside). The better certified of the
+//     two runs' acceptable points is returned.
+//
+// A row that is violated at x0 (within the feasibility tolerance, as the
+// trust region may leave it) is held at its current value rather than
+// pulled onto its bound, so that the polish never buys feasibility with
+// objective: t_i = g_i(x0) for such rows, the bound otherwise.
+//
+// SLP_DEBUG_POLISH (environment) prints one line per Newton step to stderr.
 #include "polish.h"
 
-namespace slp::internal {
+#include <SuiteSparseQR.hpp>
 
-bool PolishKkt(const NlpModel&, EvaluatedPoint&, const KktEstimate&, const PolishOptions&,
-               KktEstimate*) {
-  return false;
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace slp::internal {
+namespace {
+
+/// cholmod_common with start/finish tied to scope.
+class CholmodCommon {
+ public:
+  CholmodCommon() {
+    cholmod_l_start(&cc_);
+    cc_.print = 0;
+  }
+  ~CholmodCommon() { cholmod_l_finish(&cc_); }
+  CholmodCommon(const CholmodCommon&) = delete;
+  CholmodCommon& operator=(const CholmodCommon&) = delete;
+  cholmod_common* get() { return &cc_; }
+
+ private:
+  cholmod_common cc_;
+};
+
+/// Multipliers below this (times max(1, ||grad f||_inf)) count as zero (as
+/// in kkt.cpp).
+constexpr double kZeroMultiplier = 1e-14;
+
+/// Row violation (times 1 + |bound|) a polished point may add to the start
+/// point's.
+constexpr double kRounding = 1e-12;
+
+bool Near(double v, double bound, double tol) {
+  return std::isfinite(bound) && std::abs(v - bound) <= tol * (1.0 + std::abs(bound));
+}
+
+double Residual(const KktEstimate& k) {
+  if (!k.residuals.computed()) return std::numeric_limits<double>::infinity();
+  const double r = std::max(k.residuals.stationarity, k.residuals.complementarity);
+  return std::isnan(r) ? std::numeric_limits<double>::infinity() : r;
+}
+
+/// The active rows and fixed columns. Multiplier signs: +1 (>= 0, at a
+/// lower bound), -1 (<= 0, at an upper bound), 0 / 2 (either: an equality
+/// row or a very narrow range; a column with lo == up or both bounds near).
+struct ActiveSet {
+  std::vector<int> rows;                ///< Active rows (model indices).
+  std::vector<double> target;           ///< t_i for each active row.
+  std::vector<int> row_sign;            ///< Required multiplier sign per active row.
+  std::vector<std::int8_t> fixed_sign;  ///< Per column: 0 free, else +1/-1/2.
+  std::vector<double> fixed_value;      ///< Per column: the bound it is fixed at.
+};
+
+/// A matrix entry in coordinate form.
+struct Entry {
+  long long col, row;
+  double v;
+};
+
+/// Compressed columns of the coordinate entries (dim x dim), duplicates
+/// summed, rows sorted within each column; O(entries + dim) apart from the
+/// per-column sorts (columns are short).
+void ToCompressedColumns(long long dim, const std::vector<Entry>& ent,
+                         std::vector<SuiteSparse_long>& colp,
+                         std::vector<SuiteSparse_long>& rowi, std::vector<double>& val) {
+  std::vector<SuiteSparse_long> start(dim + 1, 0);
+  for (const Entry& e : ent) ++start[e.col + 1];
+  for (long long c = 0; c < dim; ++c) start[c + 1] += start[c];
+  std::vector<std::pair<SuiteSparse_long, double>> bucket(ent.size());
+  {
+    std::vector<SuiteSparse_long> fill(start.begin(), start.end() - 1);
+    for (const Entry& e : ent) bucket[fill[e.col]++] = {e.row, e.v};
+  }
+  colp.assign(dim + 1, 0);
+  rowi.clear();
+  val.clear();
+  rowi.reserve(ent.size());
+  val.reserve(ent.size());
+  for (long long c = 0; c < dim; ++c) {
+    auto first = bucket.begin() + start[c], last = bucket.begin() + start[c + 1];
+    std::sort(first, last, [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto it = first; it != last;) {
+      const SuiteSparse_long r = it->first;
+      double v = 0.0;
+      for (; it != last && it->first == r; ++it) v += it->second;
+      if (v != 0.0) {
+        rowi.push_back(r);
+        val.push_back(v);
+      }
+    }
+    colp[c + 1] = static_cast<SuiteSparse_long>(rowi.size());
+  }
+}
+
+/// One Newton run's best iterate.
+struct Candidate {
+  EvaluatedPoint p;
+  std::vector<double> y;  ///< Length m, nonzero only on active rows.
+  double residual = std::numeric_limits<double>::infinity();
+};
+
+class Polisher {
+ public:
+  Polisher(const NlpModel& model, const PolishOptions& options)
+      : model_(model), options_(options), n_(model.n()), m_(model.m()) {
+    const SparsityPattern& pat = model.pattern();
+    // Column -> entries, for the rows touching a perturbed column.
+    col_start_.assign(n_ + 1, 0);
+    for (std::size_t k = 0; k < pat.size(); ++k) ++col_start_[pat.cols[k] + 1];
+    for (int j = 0; j < n_; ++j) col_start_[j + 1] += col_start_[j];
+    col_entries_.assign(pat.size(), 0);
+    std::vector<int> fill(col_start_.begin(), col_start_.end() - 1);
+    for (std::size_t k = 0; k < pat.size(); ++k)
+      col_entries_[fill[pat.cols[k]]++] = static_cast<int>(k);
+  }
+
+  /// Runs Newton from x0 with the given active set and start multipliers.
+  /// `best` receives the iterate with the smallest Newton residual among
+  /// those (after at least one step) that keep every row within its
+  /// allowance (see Allowance) and do not raise f; returns false if there
+  /// is none. `over` receives the rows outside their allowance at the last
+  /// iterate (active rows the linearisation could not satisfy together).
+  bool Run(const EvaluatedPoint& x0, const ActiveSet& as, const std::vector<double>& y0,
+           Candidate& best, std::vector<int>& over) {
+    over.clear();
+    Setup(as);
+    if (num_colors_ > options_.max_colors) return false;
+    Allowance(x0);
+
+    EvaluatedPoint p;
+    p.x = x0.x;
+    bool moved = false;
+    for (int j = 0; j < n_; ++j)
+      if (as.fixed_sign[j] != 0 && p.x[j] != as.fixed_value[j]) {
+        p.x[j] = as.fixed_value[j];
+        moved = true;
+      }
+    if (moved) {
+      if (!model_.EvaluateValues(p) || !InactiveWithin(p) || !model_.EvaluateDerivatives(p))
+        return false;
+    } else {
+      p = x0;
+    }
+    std::vector<double> y(m_, 0.0);
+    for (int i : as.rows) y[i] = y0[i];
+
+    const double f_limit = x0.f + 1e-12 * (1.0 + std::abs(x0.f));
+    double previous = std::numeric_limits<double>::infinity();
+    bool have = false;
+    const bool debug = std::getenv("SLP_DEBUG_POLISH") != nullptr;
+    if (debug)
+      std::fprintf(stderr, "polish: %zu free columns, %zu active rows, %d colours\n",
+                   free_.size(), as.rows.size(), num_colors_);
+    for (int step = 0;; ++step) {
+      const double res = NewtonResidual(p, y, as);
+      const bool within = AllWithin(p);
+      if (debug)
+        std::fprintf(stderr, "polish: step %d residual %.3e f %.17g max violation %.3e%s\n",
+                     step, res, p.f, model_.MaxViolation(p), within ? "" : " (over allowance)");
+      if (!std::isfinite(res)) break;
+      if (step > 0 && within && p.f <= f_limit && res < best.residual) {
+        best.p = p;
+        best.y = y;
+        best.residual = res;
+        have = true;
+      }
+      if (step > 0 && res <= options_.target) break;
+      if (step >= options_.max_newton_steps) break;
+      if (step > 1 && res > 0.5 * previous) break;  // no longer converging
+      previous = res;
+
+      std::vector<double> d, y_new;
+      if (!NewtonStep(p, y, as, d, y_new)) break;
+      EvaluatedPoint trial;
+      trial.x = p.x;
+      bool ok = true;
+      for (std::size_t f = 0; f < free_.size() && ok; ++f) {
+        const int j = free_[f];
+        const double v = p.x[j] + d[f];
+        if (!std::isfinite(v) || v < model_.x_lower()[j] || v > model_.x_upper()[j]) ok = false;
+        trial.x[j] = v;
+      }
+      if (!ok || !model_.EvaluateValues(trial) || !InactiveWithin(trial) ||
+          !model_.EvaluateDerivatives(trial))
+        break;
+      for (std::size_t a = 0; a < as.rows.size(); ++a) y[as.rows[a]] = y_new[a];
+      p = std::move(trial);
+    }
+    for (int i = 0; i < m_; ++i)
+      if (model_.RowViolation(i, p.g[i]) > allow_[i]) over.push_back(i);
+    return have;
+  }
+
+ private:
+  void Setup(const ActiveSet& as) {
+    const SparsityPattern& pat = model_.pattern();
+    fpos_.assign(n_, -1);
+    free_.clear();
+    for (int j = 0; j < n_; ++j)
+      if (as.fixed_sign[j] == 0) {
+        fpos_[j] = static_cast<int>(free_.size());
+        free_.push_back(j);
+      }
+    apos_.assign(m_, -1);
+    for (std::size_t a = 0; a < as.rows.size(); ++a) apos_[as.rows[a]] = static_cast<int>(a);
+    nonlinear_active_.assign(m_, 0);
+    for (int i : as.rows)
+      if (!model_.row_is_linear(i)) nonlinear_active_[i] = 1;
+
+    // Greedy colouring of the free columns: two columns conflict when an
+    // active nonlinear row contains both; a nonlinear objective (structure
+    // unknown, taken dense) makes every pair conflict.
+    color_.assign(n_, -1);
+    num_colors_ = 0;
+    if (!model_.objective_is_linear()) {
+      for (std::size_t f = 0; f < free_.size(); ++f) color_[free_[f]] = static_cast<int>(f);
+      num_colors_ = static_cast<int>(free_.size());
+      return;
+    }
+    const std::vector<int>& rstart = model_.row_entry_start();
+    const std::vector<int>& rentries = model_.row_entries();
+    std::vector<int> stamp;  // stamp[c] == j: colour c is used by a neighbour of j
+    bool any_nonlinear = false;
+    for (int j : free_) {
+      bool has_rows = false;
+      for (int e = col_start_[j]; e < col_start_[j + 1]; ++e) {
+        const int i = pat.rows[col_entries_[e]];
+        if (!nonlinear_active_[i]) continue;
+        has_rows = true;
+        for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
+          const int c = color_[pat.cols[rentries[q]]];
+          if (c >= 0) stamp[c] = j;
+        }
+      }
+      if (!has_rows) continue;  // no curvature: never perturbed
+      any_nonlinear = true;
+      int c = 0;
+      while (c < static_cast<int>(stamp.size()) && stamp[c] == j) ++c;
+      if (c == static_cast<int>(stamp.size())) stamp.push_back(-1);
+      color_[j] = c;
+      num_colors_ = std::max(num_colors_, c + 1);
+    }
+    if (!any_nonlinear) num_colors_ = 0;
+  }
+
+  /// Per row, the violation a polished point may have: what x0 had plus
+  /// rounding, 1e-12 (1 + |bound|). The polish never makes a row more
+  /// infeasible than that, even within the feasibility tolerance.
+  void Allowance(const EvaluatedPoint& x0) {
+    allow_.assign(m_, 0.0);
+    for (int i = 0; i < m_; ++i) {
+      const double lo = model_.g_lower()[i], up = model_.g_upper()[i];
+      double b = 0.0;
+      if (std::isfinite(lo)) b = std::max(b, std::abs(lo));
+      if (std::isfinite(up)) b = std::max(b, std::abs(up));
+      allow_[i] = model_.RowViolation(i, x0.g[i]) + kRounding * (1.0 + b);
+    }
+  }
+
+  [[nodiscard]] bool InactiveWithin(const EvaluatedPoint& p) const {
+    for (int i = 0; i < m_; ++i)
+      if (apos_[i] < 0 && !(model_.RowViolation(i, p.g[i]) <= allow_[i])) return false;
+    return true;
+  }
+
+  [[nodiscard]] bool AllWithin(const EvaluatedPoint& p) const {
+    for (int i = 0; i < m_; ++i)
+      if (!(model_.RowViolation(i, p.g[i]) <= allow_[i])) return false;
+    return true;
+  }
+
+  /// max(||(grad f - J_A^T y)_F||_inf / max(1, ||grad f||_inf),
+  ///     max_A |g_i - t_i| / (1 + |t_i|)).
+  [[nodiscard]] double NewtonResidual(const EvaluatedPoint& p, const std::vector<double>& y,
+                                      const ActiveSet& as) const {
+    const SparsityPattern& pat = model_.pattern();
+    std::vector<double> r(p.gradient.begin(), p.gradient.end());
+    double gnorm = 0.0;
+    for (double v : p.gradient) gnorm = std::max(gnorm, std::abs(v));
+    for (std::size_t k = 0; k < pat.size(); ++k) {
+      const int i = pat.rows[k];
+      if (apos_[i] >= 0 && y[i] != 0.0) r[pat.cols[k]] -= p.jacobian[k] * y[i];
+    }
+    double stat = 0.0;
+    for (int j : free_) stat = std::max(stat, std::abs(r[j]));
+    stat /= std::max(1.0, gnorm);
+    double feas = 0.0;
+    for (std::size_t a = 0; a < as.rows.size(); ++a) {
+      const double t = as.target[a];
+      feas = std::max(feas, std::abs(p.g[as.rows[a]] - t) / (1.0 + std::abs(t)));
+    }
+    const double res = std::max(stat, feas);
+    return std::isnan(res) ? std::numeric_limits<double>::infinity() : res;
+  }
+
+  /// Appends the entries of (H_FF + H_FF^T)/2 at (p, y) to h (unsummed).
+  bool Hessian(const EvaluatedPoint& p, const std::vector<double>& y, std::vector<Entry>& h) {
+    if (num_colors_ == 0) return true;
+    const SparsityPattern& pat = model_.pattern();
+    const std::vector<int>& rstart = model_.row_entry_start();
+    const std::vector<int>& rentries = model_.row_entries();
+    const bool dense_objective = !model_.objective_is_linear();
+    std::vector<std::vector<int>> groups(num_colors_);
+    for (int j : free_)
+      if (color_[j] >= 0) groups[color_[j]].push_back(j);
+    std::vector<double> step(n_, 0.0);
+    constexpr double kRootEps = 1.4901161193847656e-08;  // sqrt(2^-52)
+    EvaluatedPoint q;
+    auto add = [&](int c, int j, double v) {
+      if (v == 0.0 || !std::isfinite(v) || fpos_[c] < 0) return;
+      const long long a = fpos_[c], b = fpos_[j];
+      h.push_back({b, a, 0.5 * v});
+      h.push_back({a, b, 0.5 * v});
+    };
+    for (const std::vector<int>& group : groups) {
+      if (group.empty()) continue;
+      q.x = p.x;
+      for (int j : group) {
+        double s = kRootEps * (1.0 + std::abs(p.x[j]));
+        if (p.x[j] + s > model_.x_upper()[j]) s = -s;
+        q.x[j] = p.x[j] + s;
+        step[j] = q.x[j] - p.x[j];  // the step actually taken
+        if (step[j] == 0.0) return false;
+      }
+      if (!model_.EvaluateDerivatives(q)) {
+        // Try the other side once (a domain edge just past x).
+        for (int j : group) {
+          q.x[j] = p.x[j] - step[j];
+          step[j] = q.x[j] - p.x[j];
+        }
+        if (!model_.EvaluateDerivatives(q)) return false;
+      }
+      for (int j : group) {
+        const double inv = 1.0 / step[j];
+        if (dense_objective) {
+          for (int c : free_) add(c, j, (q.gradient[c] - p.gradient[c]) * inv);
+        }
+        for (int e = col_start_[j]; e < col_start_[j + 1]; ++e) {
+          const int i = pat.rows[col_entries_[e]];
+          if (!nonlinear_active_[i] || y[i] == 0.0) continue;
+          const double yi = y[i];
+          for (int r = rstart[i]; r < rstart[i + 1]; ++r) {
+            const int k = rentries[r];
+            add(pat.cols[k], j, -yi * (q.jacobian[k] - p.jacobian[k]) * inv);
+          }
+        }
+      }
+    }
+    return true;
+  }
+
+  /// Solves the KKT system at (p, y); d has |F| entries, y_new |A|.
+  bool NewtonStep(const EvaluatedPoint& p, const std::vector<double>& y, const ActiveSet& as,
+                  std::vector<double>& d, std::vector<double>& y_new) {
+    const SparsityPattern& pat = model_.pattern();
+    const std::vector<int>& rstart = model_.row_entry_start();
+    const std::vector<int>& rentries = model_.row_entries();
+    const long long nf = static_cast<long long>(free_.size());
+    const long long na = static_cast<long long>(as.rows.size());
+    const long long dim = nf + na;
+    if (dim == 0) return false;
+
+    std::vector<Entry> ent;
+    if (!Hessian(p, y, ent)) return false;
+    for (long long a = 0; a < na; ++a) {
+      const int i = as.rows[a];
+      for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
+        const int k = rentries[q];
+        const int f = fpos_[pat.cols[k]];
+        const double v = p.jacobian[k];
+        if (f < 0 || v == 0.0) continue;
+        ent.push_back({nf + a, f, -v});  // -J_AF^T
+        ent.push_back({f, nf + a, v});   //  J_AF
+      }
+    }
+    std::vector<SuiteSparse_long> colp, rowi;
+    std::vector<double> val;
+    ToCompressedColumns(dim, ent, colp, rowi, val);
+    std::vector<Entry>().swap(ent);
+    std::vector<double> rhs(dim, 0.0);
+    for (long long f = 0; f < nf; ++f) rhs[f] = -p.gradient[free_[f]];
+    for (long long a = 0; a < na; ++a) rhs[nf + a] = -(p.g[as.rows[a]] - as.target[a]);
+
+    // Equilibrate: rows by their inf norm, then columns by their 2-norm.
+    std::vector<double> rs(dim, 0.0), cs(dim, 0.0);
+    for (std::size_t e = 0; e < val.size(); ++e)
+      rs[rowi[e]] = std::max(rs[rowi[e]], std::abs(val[e]));
+    for (double& s : rs) s = s > 0.0 && std::isfinite(s) ? 1.0 / s : 1.0;
+    for (long long c = 0; c < dim; ++c) {
+      double sum = 0.0;
+      for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) {
+        val[e] *= rs[rowi[e]];
+        sum += val[e] * val[e];
+      }
+      cs[c] = sum > 0.0 && std::isfinite(sum) ? 1.0 / std::sqrt(sum) : 1.0;
+      for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) val[e] *= cs[c];
+    }
+
+    CholmodCommon cc;
+    cholmod_sparse* k = cholmod_l_allocate_sparse(
+        static_cast<std::size_t>(dim), static_cast<std::size_t>(dim), val.size(),
+        /*sorted=*/1, /*packed=*/1, /*stype=*/0, CHOLMOD_REAL, cc.get());
+    cholmod_dense* b = cholmod_l_allocate_dense(static_cast<std::size_t>(dim), 1,
+                                                static_cast<std::size_t>(dim), CHOLMOD_REAL,
+                                                cc.get());
+    bool ok = k != nullptr && b != nullptr;
+    if (ok) {
+      std::copy(colp.begin(), colp.end(), static_cast<SuiteSparse_long*>(k->p));
+      std::copy(rowi.begin(), rowi.end(), static_cast<SuiteSparse_long*>(k->i));
+      std::copy(val.begin(), val.end(), static_cast<double*>(k->x));
+      double* bx = static_cast<double*>(b->x);
+      for (long long r = 0; r < dim; ++r) bx[r] = rhs[r] * rs[r];
+      cholmod_dense* u = SuiteSparseQR<double>(SPQR_ORDERING_DEFAULT, SPQR_DEFAULT_TOL, k, b,
+                                               cc.get());
+      ok = u != nullptr && u->nrow == static_cast<std::size_t>(dim);
+      if (ok) {
+        const double* ux = static_cast<const double*>(u->x);
+        d.assign(nf, 0.0);
+        y_new.assign(na, 0.0);
+        for (long long c = 0; c < dim && ok; ++c) {
+          const double v = ux[c] * cs[c];
+          if (!std::isfinite(v)) ok = false;
+          else if (c < nf) d[c] = v;
+          else y_new[c - nf] = v;
+        }
+      }
+      cholmod_l_free_dense(&u, cc.get());
+    }
+    cholmod_l_free_sparse(&k, cc.get());
+    cholmod_l_free_dense(&b, cc.get());
+    return ok;
+  }
+
+  const NlpModel& model_;
+  const PolishOptions& options_;
+  int n_, m_;
+  std::vector<int> col_start_, col_entries_;
+  std::vector<int> fpos_, free_, apos_, color_;
+  std::vector<char> nonlinear_active_;
+  std::vector<double> allow_;
+  int num_colors_ = 0;
+};
+
+/// The active set at x0 (see the file comment).
+ActiveSet FindActiveSet(const NlpModel& model, const EvaluatedPoint& x0, double tol) {
+  const int n = model.n(), m = model.m();
+  const std::vector<double>& xl = model.x_lower();
+  const std::vector<double>& xu = model.x_upper();
+  const std::vector<double>& gl = model.g_lower();
+  const std::vector<double>& gu = model.g_upper();
+  ActiveSet as;
+  for (int i = 0; i < m; ++i) {
+    const double v = x0.g[i];
+    const bool lo = Near(v, gl[i], tol), up = Near(v, gu[i], tol);
+    if (!lo && !up) continue;
+    int sign;
+    double bound;
+    if (gl[i] == gu[i] || (lo && up)) {  // equality row or a very narrow range
+      sign = 0;
+      bound = std::abs(v - gl[i]) <= std::abs(v - gu[i]) ? gl[i] : gu[i];
+    } else if (lo) {
+      sign = 1;
+      bound = gl[i];
+    } else {
+      sign = -1;
+      bound = gu[i];
+    }
+    // Hold a row violated at x0 (within tolerance) at its current value.
+    const bool violated = v < gl[i] || v > gu[i];
+    as.rows.push_back(i);
+    as.target.push_back(violated ? v : bound);
+    as.row_sign.push_back(sign);
+  }
+  as.fixed_sign.assign(n, 0);
+  as.fixed_value.assign(n, 0.0);
+  for (int j = 0; j < n; ++j) {
+    const double v = x0.x[j];
+    const bool lo = Near(v, xl[j], tol), up = Near(v, xu[j], tol);
+    if (xl[j] == xu[j]) {
+      as.fixed_sign[j] = 2;
+      as.fixed_value[j] = xl[j];
+    } else if (lo && up) {
+      as.fixed_sign[j] = 2;
+      as.fixed_value[j] = std::abs(v - xl[j]) <= std::abs(v - xu[j]) ? xl[j] : xu[j];
+    } else if (lo) {
+      as.fixed_sign[j] = 1;
+      as.fixed_value[j] = xl[j];
+    } else if (up) {
+      as.fixed_sign[j] = -1;
+      as.fixed_value[j] = xu[j];
+    }
+  }
+  return as;
+}
+
+/// z on the fixed columns: the reduced gradient there.
+std::vector<double> BoundMultipliers(const NlpModel& model, const EvaluatedPoint& p,
+                                     const std::vector<double>& y, const ActiveSet& as) {
+  const SparsityPattern& pat = model.pattern();
+  std::vector<double> r(p.gradient.begin(), p.gradient.end());
+  for (std::size_t k = 0; k < pat.size(); ++k)
+    if (y[pat.rows[k]] != 0.0) r[pat.cols[k]] -= p.jacobian[k] * y[pat.rows[k]];
+  for (int j = 0; j < model.n(); ++j)
+    if (as.fixed_sign[j] == 0) r[j] = 0.0;
+  return r;
+}
+
+/// Rows and columns of `as` whose multiplier has the wrong sign by more
+/// than `zero`; wrong-signed multipliers up to `zero` are set to 0.
+void WrongSigns(std::vector<double>& y, std::vector<double>& z, double zero,
+                const ActiveSet& as, std::vector<int>& rows, std::vector<int>& cols) {
+  rows.clear();
+  cols.clear();
+  for (std::size_t a = 0; a < as.rows.size(); ++a) {
+    const int i = as.rows[a];
+    const int s = as.row_sign[a];
+    if (s != 0 && y[i] * s < 0.0) {
+      if (std::abs(y[i]) > zero) rows.push_back(i);
+      else y[i] = 0.0;
+    }
+  }
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    const int s = as.fixed_sign[j];
+    if ((s == 1 || s == -1) && z[j] * s < 0.0) {
+      if (std::abs(z[j]) > zero) cols.push_back(static_cast<int>(j));
+      else z[j] = 0.0;
+    }
+  }
+}
+
+/// Removes rows from A and frees columns (fixed columns with lo == up stay).
+/// Returns true if anything changed.
+bool Release(ActiveSet& as, const std::vector<int>& rows, const std::vector<int>& cols) {
+  bool changed = false;
+  std::vector<char> drop_row;
+  for (int i : rows) {
+    if (drop_row.size() <= static_cast<std::size_t>(i)) drop_row.resize(i + 1, 0);
+    drop_row[i] = 1;
+  }
+  ActiveSet kept = as;
+  kept.rows.clear();
+  kept.target.clear();
+  kept.row_sign.clear();
+  for (std::size_t a = 0; a < as.rows.size(); ++a) {
+    const int i = as.rows[a];
+    if (static_cast<std::size_t>(i) < drop_row.size() && drop_row[i]) {
+      changed = true;
+      continue;
+    }
+    kept.rows.push_back(i);
+    kept.target.push_back(as.target[a]);
+    kept.row_sign.push_back(as.row_sign[a]);
+  }
+  for (int j : cols)
+    if (kept.fixed_sign[j] == 1 || kept.fixed_sign[j] == -1) {
+      kept.fixed_sign[j] = 0;
+      changed = true;
+    }
+  as = std::move(kept);
+  return changed;
+}
+
+bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& current,
+                const PolishOptions& options, KktEstimate* polished) {
+  const int n = model.n(), m = model.m();
+  if (!x.has_values || !x.has_derivatives || static_cast<int>(x.x.size()) != n ||
+      static_cast<int>(x.g.size()) != m || static_cast<int>(x.gradient.size()) != n ||
+      x.jacobian.size() != model.pattern().size() || !model.IsFeasible(x))
+    return false;
+  const double tol = options.active_tolerance >= 0.0 ? options.active_tolerance : 0.0;
+  const double current_res = Residual(current);
+  if (current_res == 0.0) return false;  // nothing to improve
+
+  std::vector<double> y0;
+  if (static_cast<int>(current.y.size()) == m) y0 = current.y;
+  else y0 = ComputeKkt(model, x, {}, {}, tol).y;
+  for (double& v : y0)
+    if (!std::isfinite(v)) v = 0.0;
+
+  ActiveSet as = FindActiveSet(model, x, tol);
+  const double f_limit = x.f + 1e-12 * (1.0 + std::abs(x.f));
+  Polisher polisher(model, options);
+  bool found = false;
+  EvaluatedPoint best_point;
+  KktEstimate best_kkt;
+  double best_res = current_res;
+  std::vector<int> over, wrong_rows, wrong_cols;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    Candidate cand;
+    const bool have = polisher.Run(x, as, y0, cand, over);
+    wrong_rows.clear();
+    wrong_cols.clear();
+    if (have) {
+      double gnorm = 0.0;
+      for (double v : cand.p.gradient) gnorm = std::max(gnorm, std::abs(v));
+      const double zero = kZeroMultiplier * std::max(1.0, gnorm);
+      std::vector<double> z = BoundMultipliers(model, cand.p, cand.y, as);
+      WrongSigns(cand.y, z, zero, as, wrong_rows, wrong_cols);
+      if (wrong_rows.empty() && wrong_cols.empty() && model.IsFeasible(cand.p) &&
+          cand.p.f <= f_limit) {
+        KktEstimate k = ComputeKkt(model, cand.p, cand.y, z, tol);
+        const double res = Residual(k);
+        if (res < best_res && std::isfinite(k.residuals.feasibility)) {
+          best_res = res;
+          best_point = std::move(cand.p);
+          best_kkt = std::move(k);
+          found = true;
+        }
+      }
+    }
+    if (attempt == 1 || (found && best_res <= options.target)) break;
+    // Retry once without the wrong-signed rows/columns. If some row ended
+    // outside its allowance, the active rows' equations were inconsistent
+    // (dependent rows with different slacks): release the weakly active
+    // rows, those not on their bound at x0, which are the likely inactive
+    // ones; failing those, the rows that ended outside.
+    if (!over.empty()) {
+      bool any_slack = false;
+      for (std::size_t a = 0; a < as.rows.size(); ++a) {
+        const int i = as.rows[a];
+        const double t = as.target[a];
+        if (std::abs(x.g[i] - t) > kRounding * (1.0 + std::abs(t))) {
+          wrong_rows.push_back(i);
+          any_slack = true;
+        }
+      }
+      if (!any_slack) wrong_rows.insert(wrong_rows.end(), over.begin(), over.end());
+    }
+    if (!Release(as, wrong_rows, wrong_cols)) break;
+  }
+  if (!found) return false;
+  x = std::move(best_point);
+  if (polished != nullptr) *polished = std::move(best_kkt);
+  return true;
+}
+
+}  // namespace
+
+bool PolishKkt(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& current,
+               const PolishOptions& options, KktEstimate* polished) {
+  try {
+    EvaluatedPoint work = x;
+    KktEstimate result;
+    if (!PolishImpl(model, work, current, options, &result)) return false;
+    x = std::move(work);
+    if (polished != nullptr) *polished = std::move(result);
+    return true;
+  } catch (...) {
+    return false;
+  }
 }
 
 }  // namespace slp::internal

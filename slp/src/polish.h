@@ -12,8 +12,20 @@
 // with the Hessian of the Lagrangian from finite differences of its
 // gradient (columns coloured by the Jacobian's sparsity), solved by a sparse
 // QR (SuiteSparse SPQR; rank deficiency allowed). A polished point is kept
-// only if it is feasible, its objective is not worse (beyond rounding), its
-// multipliers have the right signs, and its KKT residual is smaller.
+// only if it is feasible, no row is more violated than at x (beyond
+// rounding), its objective is not worse (beyond rounding), its multipliers
+// have the right signs, and its KKT residual is smaller. Wrong-signed
+// multipliers, or active rows whose equations contradict each other (a
+// weakly active row that is really inactive), make it retry once with
+// those rows released. A row violated at x within the feasibility
+// tolerance is held at its value instead of being pulled onto its bound.
+//
+// Cost per Newton step: one derivative evaluation per colour (columns
+// sharing no active nonlinear row share a colour; a nonlinear objective is
+// taken as dense, one colour per free column), one value and one
+// derivative evaluation of the new point, one SPQR factorisation of the
+// (|F| + |A|)-square KKT matrix, all else O(nnz). Plus up to two
+// ComputeKkt calls. Never throws; x is untouched unless it returns true.
 #pragma once
 
 #include "kkt.h"
@@ -26,8 +38,8 @@ struct PolishOptions {
   double active_tolerance = 1e-6;   ///< Slack (relative to 1 + |bound|) for "active".
   double target = 1e-12;            ///< Stop when the scaled KKT residual is below.
   /// Skip the polish when the Hessian would need more than this many
-  /// gradient/Jacobian evaluations (colours), e.g. a dense nonlinear objective
-  /// of a large problem.
+  /// gradient/Jacobian evaluations per Newton step (colours), e.g. a dense
+  /// nonlinear objective of a large problem.
   int max_colors = 200;
 };
 
