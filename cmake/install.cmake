@@ -79,6 +79,8 @@ if(SLP_BUILD_TESTS AND TARGET slp_nl)
       -DSLP_BINARY_DIR=${PROJECT_BINARY_DIR}
       -DSLP_SOURCE_DIR=${PROJECT_SOURCE_DIR}
       -DSLP_CONFIG=$<CONFIG>
+      -DSLP_SANITIZE=${SLP_SANITIZE}
+      "-DSLP_INSTALL_TARGETS=${_slp_export_targets};slp_app;slp_example_hs071"
       -P ${CMAKE_CURRENT_LIST_DIR}/install_test.cmake)
   set_tests_properties(nl.InstallPackage.OutsideProjectBuilds PROPERTIES
     TIMEOUT 300 LABELS "nl;install")

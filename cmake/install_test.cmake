@@ -16,6 +16,12 @@ set(_config_args)
 if(SLP_CONFIG)
   set(_config_args --config ${SLP_CONFIG})
 endif()
+# Everything the component installs must exist (a no-op after a full build).
+set(_targets)
+foreach(_t ${SLP_INSTALL_TARGETS})
+  list(APPEND _targets --target ${_t})
+endforeach()
+_run(${CMAKE_COMMAND} --build ${SLP_BINARY_DIR} ${_targets} ${_config_args})
 _run(${CMAKE_COMMAND} --install ${SLP_BINARY_DIR} --prefix ${_prefix} --component slp
      ${_config_args})
 foreach(_f lib/cmake/slp/slpConfig.cmake include/slp/solver.h include/slp/nl/nl_problem.h
@@ -24,8 +30,14 @@ foreach(_f lib/cmake/slp/slpConfig.cmake include/slp/solver.h include/slp/nl/nl_
     message(FATAL_ERROR "not installed: ${_prefix}/${_f}")
   endif()
 endforeach()
+set(_flags)
+if(SLP_SANITIZE)
+  # The installed static libraries are instrumented: so must the consumer be.
+  set(_flags "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined"
+             "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+endif()
 _run(${CMAKE_COMMAND} -S ${SLP_SOURCE_DIR}/tests/nl/install_consumer -B ${_root}/build
-     -DCMAKE_PREFIX_PATH=${_prefix} -DCMAKE_BUILD_TYPE=Release)
+     -DCMAKE_PREFIX_PATH=${_prefix} -DCMAKE_BUILD_TYPE=Release ${_flags})
 _run(${CMAKE_COMMAND} --build ${_root}/build -j2)
 if(DEFINED ENV{SLP_NL_DIR})
   set(_nl $ENV{SLP_NL_DIR}/hs022.nl)

@@ -311,7 +311,17 @@ TEST(NlProblem, GarbageAndEmptyFilesAreExceptions) {
 // Every truncation of several files either raises NlError or (when cut at
 // a segment boundary after the required data, e.g. before an optional
 // segment) loads a usable model; the process never exits.
+int OpenDescriptors() {
+  int count = 0;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) {
+    (void)e;
+    ++count;
+  }
+  return count;
+}
+
 TEST(NlProblem, TruncatedCopiesAreExceptionsNotExits) {
+  const int fds_before = OpenDescriptors();
   int errors = 0;
   int loaded = 0;
   for (const char* stem : {"hs022", "hs116", "rosenbr", "hs108", "gulf"}) {
@@ -335,6 +345,7 @@ TEST(NlProblem, TruncatedCopiesAreExceptionsNotExits) {
   }
   EXPECT_GT(errors, 250);
   EXPECT_LT(loaded, 20) << "too many truncated files accepted";
+  EXPECT_LE(OpenDescriptors(), fds_before + 2) << "failed reads leak file descriptors";
 }
 
 TEST(NlProblem, RandomCorruptionNeverCrashes) {

@@ -20,6 +20,22 @@
 
 #include "arith.h"  // Arith_Kind_ASL (no lower-case macros)
 
+#if defined(__SANITIZE_ADDRESS__) && !defined(SLP_NO_LSAN_SUPPRESSIONS)
+// ASL's readers allocate scratch memory with mymalloc_ASL and free it on
+// their normal exit only; after an error jump (a corrupt or truncated file,
+// which NlProblem turns into NlError) a few hundred bytes stay allocated
+// inside ASL. Not ours to free: tell LeakSanitizer. Weak, so a program's
+// own suppression list takes precedence.
+extern "C" __attribute__((weak)) const char* __lsan_default_suppressions() {
+  return "leak:mymalloc_ASL\nleak:myralloc_ASL\n";
+}
+// ...and without a "Suppressions used" table on stderr, which would break
+// the one-message-on-error contract of programs built on this library.
+extern "C" __attribute__((weak)) const char* __lsan_default_options() {
+  return "print_suppressions=0";
+}
+#endif
+
 namespace slp::nl {
 namespace {
 
@@ -66,7 +82,9 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
   int line_no = 0;
   auto next = [&]() -> const char* {
     ++line_no;
-    if (!std::getline(in, line)) {
+    // A line without its newline is also an end inside the header (ASL's
+    // reader would stop there).
+    if (!std::getline(in, line) || in.eof()) {
       HeaderError(path, line_no, "file ends inside the 10-line header");
     }
     while (!line.empty() && (line.back() == '\r')) line.pop_back();
@@ -380,6 +398,9 @@ NlProblem::NlProblem(const std::string& path) : impl_(std::make_unique<Impl>()) 
   const int rc = GuardedFgRead(asl, nl);
   std::string asl_message = capture.Release();
   if (rc != 0) {
+    // fg_read closes the file only when it finishes; after an error jump
+    // it is still open (and would leak a descriptor per failed read).
+    std::fclose(nl);
     throw NlError(file + ": " + ReadErrorName(rc) +
                   (asl_message.empty() ? std::string()
                                        : " (ASL: " + asl_message + ")"));
