@@ -132,7 +132,8 @@ int RunPlot(const PlotArgs& args, std::ostream& out, std::ostream& err) {
   if (args.kind == "convergence") {
     if (chosen.size() > 40) throw StudyError("plot convergence: " + std::to_string(chosen.size()) +
                                              " runs selected; choose at most 40 with --key/--match/--problem");
-    p = PlotConvergence(chosen, best, args.output, args.title.empty() ? "convergence" : args.title);
+    p = PlotConvergence(chosen, best, args.output, args.title.empty() ? "convergence" : args.title,
+                        args.max_iteration);
   } else if (args.kind == "profile") {
     std::vector<Record> subset;
     for (const Record* r : chosen) subset.push_back(*r);

@@ -54,6 +54,7 @@ struct PlotArgs {
   std::string metric = "iterations";  ///< profile.
   std::string success = "converged";  ///< profile.
   std::string param;                  ///< sweep.
+  int max_iteration = -1;             ///< convergence: x axis end (-1: all).
   std::vector<std::string> references;
 };
 

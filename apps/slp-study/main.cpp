@@ -64,7 +64,8 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--problem", plot.problem, "Only this problem");
   plot_cmd->add_option("--metric", plot.metric, "profile: iterations | seconds");
   plot_cmd->add_option("--success", plot.success, "profile: converged | gap:TOL");
-  plot_cmd->add_option("--param", plot.param, "sweep: the setting on the x axis");
+  plot_cmd->add_option("--param", plot.param, "sweep: the setting on the x axis (name or name[i])");
+  plot_cmd->add_option("--max-iteration", plot.max_iteration, "convergence: end of the x axis");
   plot_cmd->add_option("--reference", plot.references, "Best known objective PROBLEM=VALUE");
 
   study::PaperStudyArgs paper;

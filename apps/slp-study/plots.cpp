@@ -139,7 +139,7 @@ PlotOutcome RunGnuplotScript(const fs::path& output, const std::string& script_t
 }
 
 PlotOutcome PlotConvergence(const std::vector<const Record*>& runs, const std::map<std::string, double>& best,
-                            const fs::path& output, const std::string& title) {
+                            const fs::path& output, const std::string& title, int max_iteration) {
   if (runs.empty()) throw StudyError("plot convergence: no runs selected");
   const fs::path data = fs::path(output).replace_extension(".dat");
   std::ostringstream d;
@@ -163,7 +163,7 @@ PlotOutcome PlotConvergence(const std::vector<const Record*>& runs, const std::m
   s << GnuplotTerminal(output, 960, h);
   s << "set multiplot layout 2,1 title " << Title(title) << "\n";
   s << "set logscale y\nset format y '1e%T'\nset grid\nset key outside right top spacing 0.9\n";
-  s << "set xrange [0:" << max_iter << "]\n";
+  s << "set xrange [0:" << (max_iteration >= 0 ? std::max(1, max_iteration) : max_iter) << "]\n";
   const std::string q = GnuplotQuote(fs::absolute(data).string());
   bool multi_problem = false;
   for (const Record* r : runs) multi_problem = multi_problem || r->problem != runs.front()->problem;
@@ -278,8 +278,16 @@ PlotOutcome PlotSweep(const std::vector<const Record*>& runs, const std::string&
   }
   WriteFile(data, d.str());
   std::ostringstream s;
+  double xmin = 1e300, xmax = -1e300;
+  for (const auto& [name, points] : series)
+    for (const auto& [x, p] : points) {
+      xmin = std::min(xmin, x);
+      xmax = std::max(xmax, x);
+    }
   s << GnuplotTerminal(output, 800, 700);
   s << "set multiplot layout 2,1 title " << Title(title) << "\nset grid\nset key outside right top\n";
+  if (xmin > 0 && xmax >= 8 * xmin)
+    s << "set logscale x 2\nset xrange [" << Num(xmin / 1.2) << ":" << Num(xmax * 1.2) << "]\n";
   const std::string q = GnuplotQuote(fs::absolute(data).string());
   auto plot = [&](int column) {
     std::ostringstream p;

@@ -34,21 +34,24 @@ struct PlotOutcome {
 [[nodiscard]] std::string GnuplotTerminal(const std::filesystem::path& output, int width, int height);
 
 /// Relative objective gap to the best known value (log scale) and maximum
-/// violation (log scale) against iteration, one line per record. Values
+/// violation (log scale) against iteration (up to max_iteration if >= 0),
+/// one line per record. Values
 /// below 1e-16 are drawn at 1e-16; negative gaps (an infeasible iterate
 /// below the best known value) are left out.
 [[nodiscard]] PlotOutcome PlotConvergence(const std::vector<const Record*>& runs,
                                           const std::map<std::string, double>& best,
-                                          const std::filesystem::path& output, const std::string& title);
+                                          const std::filesystem::path& output, const std::string& title,
+                                          int max_iteration = -1);
 
 /// rho_s(tau) against tau (log2 axis), one step line per solver.
 [[nodiscard]] PlotOutcome PlotProfile(const Profile& profile, const std::filesystem::path& output,
                                       const std::string& title, const std::string& metric);
 
 /// Final objective and iterations (medians over start points) against the
-/// value of setting `param` (a pair parameter uses its first entry), one
-/// line per algorithm and remaining setting. Records without the parameter
-/// are left out.
+/// value of setting `param` ("name[i]": entry i of a pair parameter), one
+/// line per algorithm and remaining setting; a log2 x axis when the values
+/// are positive and span a factor of 8 or more. Records without the
+/// parameter are left out.
 [[nodiscard]] PlotOutcome PlotSweep(const std::vector<const Record*>& runs, const std::string& param,
                                     const std::filesystem::path& output, const std::string& title);
 

@@ -340,6 +340,15 @@ CostTable BuildCostTable(const std::vector<Record>& records, const std::string& 
     const std::string s = solver_of(r);
     if (si.emplace(s, t.solvers.size()).second) t.solvers.push_back(s);
   }
+  // Solvers in a fixed order (map, dapa, trust-region, then by name) so
+  // that figures do not depend on the order runs finished in.
+  auto rank = [](const std::string& s) {
+    return s.rfind("map", 0) == 0 ? 0 : s.rfind("dapa", 0) == 0 ? 1 : s.rfind("trust-region", 0) == 0 ? 2 : 3;
+  };
+  std::stable_sort(t.solvers.begin(), t.solvers.end(), [&](const std::string& a, const std::string& b) {
+    return rank(a) != rank(b) ? rank(a) < rank(b) : a < b;
+  });
+  for (std::size_t i = 0; i < t.solvers.size(); ++i) si[t.solvers[i]] = i;
   t.cost.assign(t.problems.size(), std::vector<double>(t.solvers.size(), kInf));
   for (const Record& r : records) {
     const std::string p = r.start == "given" ? r.problem : r.problem + " " + r.start;
