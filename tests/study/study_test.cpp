@@ -200,3 +200,16 @@ TEST(StudyStart, StartPointsAreDeterministicAndInsideTheBounds) {
   random.seed = 8;
   EXPECT_NE(study::StartPoint(problem, random), a);
 }
+
+TEST(StudyGrid, TagsSeparateTwoFamiliesOfOneAlgorithm) {
+  const Study s = Parse(R"({"problems": ["paper"], "algorithms": [
+      {"name": "map", "tag": "scale", "grid": {"step_bounds": [[4, 0.5], [8, 1]]}},
+      {"name": "map", "tag": "tau", "grid": {"step_bounds": [[8, 1], [8, 2]]}}]})");
+  const auto runs = ExpandRuns(s);
+  ASSERT_EQ(runs.size(), 4u);  // [8, 1] appears in both families, under two keys
+  EXPECT_EQ(runs[1].key, "paper|map#scale|step_bounds=[8,1]|given");
+  EXPECT_EQ(runs[2].key, "paper|map#tau|step_bounds=[8,1]|given");
+  EXPECT_EQ(runs[2].label, "tau:step_bounds=[8,1]");
+  EXPECT_NE(ErrorOf(R"({"problems": ["paper"], "algorithms": [{"name": "map", "tag": "a|b"}]})").find("tag"),
+            std::string::npos);
+}

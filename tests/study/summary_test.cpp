@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "plots.h"
 #include "summary.h"
 #include "study.h"
 
@@ -146,4 +147,20 @@ TEST(StudyProfile, CostTableFromRecords) {
   EXPECT_THROW((void)study::BuildCostTable(records, "lp", study::ParseSuccess("converged"), best),
                study::StudyError);
   EXPECT_DOUBLE_EQ(study::Median({3, 1, 2, 10}), 2.5);
+}
+
+TEST(StudyPlots, WithoutGnuplotTheScriptAndDataStay) {
+  const std::string dir = testing::TempDir() + "/slp_study_plot";
+  std::filesystem::remove_all(dir);
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  setenv("PATH", "/nonexistent-dir", 1);
+  const study::Profile p = study::ComputeProfile({{1, 2}, {3, 1}}, {"a", "b"});
+  const study::PlotOutcome out = study::PlotProfile(p, dir + "/profile.svg", "t", "iterations");
+  setenv("PATH", saved.c_str(), 1);
+  EXPECT_FALSE(out.drawn);
+  EXPECT_NE(out.message.find("gnuplot not found"), std::string::npos) << out.message;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/profile.gp"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/profile.dat"));
+  EXPECT_THROW((void)study::PlotProfile(p, dir + "/profile.pdf", "t", "iterations"), study::StudyError);
 }
