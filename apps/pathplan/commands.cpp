@@ -64,7 +64,8 @@ PlanSettings SettingsFrom(const SolveArgs& a) {
   else if (!a.stop.empty()) throw std::invalid_argument("--stop must be paper or tolerance");
   if (a.row_form == "paper") s.row_form = slp::path::RowForm::kPaper;
   else if (a.row_form == "scaled") s.row_form = slp::path::RowForm::kScaled;
-  else if (!a.row_form.empty()) throw std::invalid_argument("--row-form must be paper or scaled");
+  else if (a.row_form == "ratio") s.row_form = slp::path::RowForm::kRatio;
+  else if (!a.row_form.empty()) throw std::invalid_argument("--row-form must be paper, scaled or ratio");
   s.restoration = a.restoration;
   if (a.max_iterations < 1) throw std::invalid_argument("--max-iterations must be >= 1");
   s.max_iterations = a.max_iterations;

@@ -37,8 +37,8 @@ int main(int argc, char** argv) {
   s->add_option("--stop", solve.stop, "paper | tolerance (default: paper for map/dapa)")
       ->check(CLI::IsMember({"paper", "tolerance"}));
   s->add_option("--row-form", solve.row_form,
-                "paper | scaled nonlinear rows (default: paper for map/dapa, scaled for trust-region)")
-      ->check(CLI::IsMember({"paper", "scaled"}));
+                "paper | scaled | ratio nonlinear rows (default: paper for map/dapa, ratio for trust-region)")
+      ->check(CLI::IsMember({"paper", "scaled", "ratio"}));
   s->add_flag("--restoration", solve.restoration, "MAP/DAPA: Gauss-Newton restoration of trial points");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
   s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(60.0);

@@ -19,7 +19,7 @@ slp::StopRule StopRuleOf(const PlanSettings& s) {
 }
 
 slp::path::RowForm RowFormOf(const PlanSettings& s) {
-  return s.row_form.value_or(s.algorithm == Algorithm::kTrustRegion ? slp::path::RowForm::kScaled
+  return s.row_form.value_or(s.algorithm == Algorithm::kTrustRegion ? slp::path::RowForm::kRatio
                                                                     : slp::path::RowForm::kPaper);
 }
 
@@ -82,7 +82,12 @@ nlohmann::json Numbers(const std::vector<double>& v) {
   return a;
 }
 const char* RowFormName(slp::path::RowForm f) {
-  return f == slp::path::RowForm::kPaper ? "paper" : "scaled";
+  switch (f) {
+    case slp::path::RowForm::kPaper: return "paper";
+    case slp::path::RowForm::kScaled: return "scaled";
+    case slp::path::RowForm::kRatio: return "ratio";
+  }
+  return "?";
 }
 }  // namespace
 

@@ -278,6 +278,14 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
       }
     }
   }
+  // "Infeasible" is a statement about the problem: once a feasible point
+  // has been seen (and is returned), an iterate that wandered off and
+  // stalled at a stationary point of the infeasibility is a stall.
+  if (r.status == SolveStatus::kInfeasibleProblem && r.feasible) {
+    r.status = SolveStatus::kStalled;
+    r.message = "the iterate stalled at an infeasible point (" + r.message +
+                "); returning the best feasible point found";
+  }
   // Success is only ever reported for a point checked feasible.
   if (r.status == SolveStatus::kConverged && !r.feasible) r.status = SolveStatus::kStalled;
   r.evaluation_seconds = model.evaluation_seconds();

@@ -1,4 +1,5 @@
 // report.cpp — SolveResult reports and the table logger observer.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
@@ -68,7 +69,7 @@ ObserverAction TableLogger::OnIteration(const IterationRecord& r) {
     extra = Format("%6.0f", r.contractions);
   } else {
     extra = Format("%11.3e", r.max_step_bound) + Format("%10.2e", r.penalty) +
-            Format("%10.3f", r.ratio);
+            Format("%10.3g", std::max(r.ratio, -9.99e99));
   }
   std::string note = r.note;
   if (!r.accepted && r.iteration > 0) note = "rejected" + (note.empty() ? "" : "; " + note);

@@ -37,6 +37,53 @@ void BoxAround(const NlpModel& model, const std::vector<double>& x, double radiu
   }
 }
 
+// The trust region is a box with half-width radius * scale[j] for variable
+// j, scale in (0, 1]. One global radius makes a long problem crawl: the
+// most curved corner of a 1e5-segment path sets the step of every variable,
+// and near a non-vertex optimum every LP solution sits on the box edge and
+// zig-zags. So, per variable (as in MAP's step bounds): a component whose
+// step changes sign between accepted iterates has its scale halved, one that
+// keeps its direction at the edge of its box has it doubled (up to 1). The
+// global radius and the ratio test are as before, so the merit function
+// still decreases monotonically.
+constexpr double kMinScale = 1e-12;
+
+void ScaledBoxAround(const NlpModel& model, const std::vector<double>& x, double radius,
+                     const std::vector<double>& scale, std::vector<double>& lo,
+                     std::vector<double>& hi) {
+  for (int j = 0; j < model.n(); ++j) {
+    const double r = radius * scale[j];
+    lo[j] = std::max(model.x_lower()[j], x[j] - r);
+    hi[j] = std::min(model.x_upper()[j], x[j] + r);
+  }
+}
+
+void AdaptScales(const std::vector<double>& from, const std::vector<double>& to, double radius,
+                 std::vector<double>& scale, std::vector<double>& last_step) {
+  for (std::size_t j = 0; j < from.size(); ++j) {
+    const double d = to[j] - from[j];
+    if (d == 0.0) continue;
+    if (d * last_step[j] < 0.0) {
+      scale[j] = std::max(0.5 * scale[j], kMinScale);
+    } else if (std::abs(d) >= 0.5 * radius * scale[j]) {
+      scale[j] = std::min(2.0 * scale[j], 1.0);
+    }
+    last_step[j] = d;
+  }
+}
+
+// The elastic LP is feasible whenever x_k meets the linear rows, so a
+// failure is numerical (CLP on a badly scaled basis): solve once more from
+// a slack basis with primal simplex before giving up.
+LpStatus SolveWithRetry(LinearizedLp& lp, const LpSolveOptions& options) {
+  LpStatus status = lp.Solve(options);
+  if (status == LpStatus::kOptimal || status == LpStatus::kUnbounded) return status;
+  LpSolveOptions cold = options;
+  cold.warm_start = false;
+  cold.algorithm = LpAlgorithm::kPrimal;
+  return lp.Solve(cold);
+}
+
 }  // namespace
 
 Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x) {
@@ -85,9 +132,11 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   LinearizedLp lp(model, ctx.backend, /*elastic=*/true);
   if (!lp.Load(x)) return {SolveStatus::kLpFailure, "loading the LP failed: " + lp.last_error()};
   std::vector<double> lo(n), hi(n);
+  std::vector<double> scale(n, 1.0), last_step(n, 0.0);
   auto merit = [&](const EvaluatedPoint& p) { return weight * p.f + nu * model.L1Violation(p); };
   Outcome outcome{SolveStatus::kIterationLimit, "iteration limit reached"};
   const int max_iterations = o.termination.max_iterations;
+  int lp_failures = 0;  // consecutive numerical LP failures
   for (int k = 1;; ++k) {
     if (k > max_iterations) break;
     if (ctx.TimeUp()) { outcome = {SolveStatus::kTimeLimit, "time limit reached"}; break; }
@@ -96,13 +145,13 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     rec.phase1 = phase1;
     rec.objective = rec.objective_after_reset = x.f;
     const int lp_before = lp.solves(), it_before = lp.total_iterations();
-    BoxAround(model, x.x, radius, lo, hi);
+    ScaledBoxAround(model, x.x, radius, scale, lo, hi);
     const double h = model.L1Violation(x);
     if (!lp.SetBox(lo, hi) || !lp.SetObjective(x.gradient, weight, nu)) {
       outcome = {SolveStatus::kLpFailure, lp.last_error()};
       break;
     }
-    LpStatus status = lp.Solve(o.lp);
+    LpStatus status = SolveWithRetry(lp, o.lp);
     double lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : 0.0;
     // Steering: ask the LP to remove at least a fraction of the linearised
     // infeasibility that is removable inside this box.
@@ -114,18 +163,18 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       while (h - lin_inf < needed && nu < t.max_penalty) {
         nu = std::min(nu * 10.0, t.max_penalty);
         if (!lp.SetObjective(x.gradient, weight, nu)) break;
-        status = lp.Solve(o.lp);
+        status = SolveWithRetry(lp, o.lp);
         if (status != LpStatus::kOptimal) break;
         lin_inf = lp.ElasticSum();
       }
       if (status == LpStatus::kOptimal && best_inf < lin_inf) {
         // Re-solve with the final nu so the primal values are the penalty LP's.
         if (!lp.SetObjective(x.gradient, weight, nu)) break;
-        status = lp.Solve(o.lp);
+        status = SolveWithRetry(lp, o.lp);
         lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
       } else if (status == LpStatus::kOptimal && fs == LpStatus::kOptimal) {
         if (!lp.SetObjective(x.gradient, weight, nu)) break;
-        status = lp.Solve(o.lp);
+        status = SolveWithRetry(lp, o.lp);
         lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
       }
     }
@@ -134,12 +183,25 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     if (status != LpStatus::kOptimal) {
       rec.lp_solves = lp.solves() - lp_before;
       rec.lp_iterations = lp.total_iterations() - it_before;
-      (void)ctx.Record(rec, x);
+      rec.accepted = false;
+      rec.feasible = model.IsFeasible(x);
+      rec.max_violation = model.MaxViolation(x);
+      rec.max_step_bound = radius;
+      // A numerical LP failure in a smaller box is often a success: shrink
+      // and try again a few times before reporting it.
+      const bool retry = ++lp_failures <= 3 && radius * t.shrink_factor >= t.min_radius;
+      rec.note = std::string("LP ") + ToString(status) + (retry ? "; radius shrunk" : "");
+      const bool go_on = ctx.Record(rec, x);
       ++ctx.next_iteration;
-      outcome = {SolveStatus::kLpFailure,
+      if (retry && go_on) {
+        radius *= t.shrink_factor;
+        continue;
+      }
+      outcome = {go_on ? SolveStatus::kLpFailure : SolveStatus::kStoppedByObserver,
                  std::string("trust-region LP ") + ToString(status) + ": " + lp.last_error()};
       break;
     }
+    lp_failures = 0;
     EvaluatedPoint trial;
     trial.x.assign(lp.x().begin(), lp.x().end());
     double grad_d = 0.0;
@@ -204,6 +266,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     rec.accepted = accepted;
     if (accepted) {
       rec.step_norm = InfNormDiff(trial.x, x.x);
+      AdaptScales(x.x, trial.x, radius, scale, last_step);
       if (ratio >= t.grow_ratio && step >= 0.5 * radius)
         radius = std::min(radius * t.grow_factor, t.max_radius);
       else if (ratio < t.shrink_ratio)
@@ -221,7 +284,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
       ctx.OfferBest(x);
     } else {
-      radius = std::max(t.shrink_factor * std::min(radius, step), 0.0);
+      // Shrink below the rejected step; a zero-length step (a failed
+      // evaluation at the LP point) still shrinks the radius itself.
+      radius = t.shrink_factor * (step > 0.0 ? std::min(radius, step) : radius);
     }
     rec.feasible = model.IsFeasible(x);
     rec.max_violation = model.MaxViolation(x);

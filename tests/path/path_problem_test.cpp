@@ -129,7 +129,7 @@ TEST(PathProblem, ObjectiveIsTheTraversalTime) {
 }
 
 TEST(PathProblem, PapersStartIsFeasibleAndValuesAreHandChecked) {
-  for (RowForm form : {RowForm::kPaper, RowForm::kScaled}) {
+  for (RowForm form : {RowForm::kPaper, RowForm::kScaled, RowForm::kRatio}) {
     const PathProblem problem(Example(), form);
     const std::vector<double> x = PaperStart(problem);
     EvalStatus status;
@@ -172,7 +172,7 @@ TEST(PathProblem, JacobianMatchesFiniteDifferences) {
                                  GenerateRandomPath(2, 6),
                                  GenerateRandomPath(12, 7)};
   for (const PathSpec& spec : specs) {
-    for (RowForm form : {RowForm::kPaper, RowForm::kScaled}) {
+    for (RowForm form : {RowForm::kPaper, RowForm::kScaled, RowForm::kRatio}) {
       const PathProblem problem(spec, form);
       const int n = problem.num_variables();
       const SparsityPattern pattern = problem.jacobian_structure();
@@ -220,15 +220,18 @@ TEST(PathProblem, RowFormsAgreeOnFeasibility) {
        {Example(), GenerateRandomPath(1, 1), GenerateRandomPath(40, 2)}) {
     const PathProblem paper(spec, RowForm::kPaper);
     const PathProblem scaled(spec, RowForm::kScaled);
+    const PathProblem ratio(spec, RowForm::kRatio);
     int feasible = 0, infeasible = 0;
     for (int trial = 0; trial < 200; ++trial) {
       const std::vector<double> x = RandomPoint(paper, engine);
       const auto gp = Constraints(paper, x);
       const auto gs = Constraints(scaled, x);
+      const auto gr = Constraints(ratio, x);
       for (int r = 0; r < paper.num_constraints(); ++r) {
         // Rows exactly zero are compared by sign only away from zero.
         if (std::abs(gs[r]) < 1e-12) continue;
         EXPECT_EQ(gp[r] <= 0.0, gs[r] <= 0.0) << paper.constraint_name(r);
+        EXPECT_EQ(gr[r] <= 0.0, gs[r] <= 0.0) << paper.constraint_name(r);
         (gp[r] <= 0.0 ? feasible : infeasible)++;
       }
     }
@@ -284,7 +287,7 @@ TEST(PathProblem, ResetFollowsStepFivePrime) {
 TEST(PathProblem, FeasibleStartOnGeneratedPaths) {
   for (int m : {1, 2, 50, 1000}) {
     for (std::uint64_t seed : {1u, 2u, 3u}) {
-      for (RowForm form : {RowForm::kPaper, RowForm::kScaled}) {
+      for (RowForm form : {RowForm::kPaper, RowForm::kScaled, RowForm::kRatio}) {
         const PathProblem problem(GenerateRandomPath(m, seed), form);
         const Schedule s = problem.FeasibleStart();
         const std::vector<double> x = problem.FromSchedule(s);
@@ -464,6 +467,20 @@ TEST(Performance, LargePathsAreLinearTime) {
   }
   const auto t3 = Clock::now();
   EXPECT_LT(std::chrono::duration<double>(t3 - t2).count(), 2.0);
+}
+
+TEST(PathProblem, RatioRowsAreTheRelativeUseOfTheLimit) {
+  // At any schedule, a ratio row is (a/K_a) - 1 at the end blends and
+  // (a/K_a)^2 - 1 in the middle, with a the blend's acceleration.
+  const PathProblem ratio(Example(), RowForm::kRatio);
+  std::vector<double> x = PaperStart(ratio);
+  const auto g = Constraints(ratio, x);
+  // Blend 0: a = |v^1| / (2 tau_0) = (D_1 / T_1) / 2 = (30 / 8) / 2.
+  EXPECT_NEAR(g[ratio.linear_acceleration_row(0)], (30.0 / 8.0 / 2.0) / 20.0 - 1.0, 1e-14);
+  // tau <= 0 cannot be evaluated.
+  x[ratio.blend_half_time_index(2)] = 0.0;
+  std::vector<double> gg(ratio.num_constraints());
+  EXPECT_EQ(ratio.constraints(x, gg), EvalStatus::kFailed);
 }
 
 }  // namespace

@@ -193,6 +193,17 @@ EvalStatus PathProblem::constraints(std::span<const double> x,
     }
     g[row++] = ScaledEnd(t[last], tau[m_], length_[last], ka_);
     g[row++] = ScaledEnd(t[last], tau[m_], angle_[last], kalpha_);
+    if (form_ == RowForm::kRatio) {
+      // Divide blend j's rows by tau_j (end blends, rows in s) or tau_j^2
+      // (middle blends, rows in s^2): the row becomes (acceleration /
+      // limit) - 1, resp. its square minus 1.
+      for (int j = 0; j <= m_; ++j) {
+        if (!(tau[j] > 0.0)) return EvalStatus::kFailed;
+        const double scale = (j == 0 || j == m_) ? tau[j] : tau[j] * tau[j];
+        g[linear_acceleration_row(j)] /= scale;
+        g[angular_acceleration_row(j)] /= scale;
+      }
+    }
   }
   return AllFinite(g.first(static_cast<std::size_t>(row))) ? EvalStatus::kOk
                                                            : EvalStatus::kFailed;
@@ -297,10 +308,44 @@ EvalStatus PathProblem::jacobian_values(std::span<const double> x,
       *v++ = d.dt;
       *v++ = d.dtau;
     }
+    if (form_ == RowForm::kRatio) RatioJacobian(t, tau, values);
   }
   const std::size_t written = static_cast<std::size_t>(v - values.data());
   return AllFinite(values.first(written)) ? EvalStatus::kOk
                                           : EvalStatus::kFailed;
+}
+
+// Turns the scaled rows' Jacobian (already in `values`) into the ratio
+// rows': r = s / tau^p, so dr/dT = (ds/dT) / tau^p and
+// dr/dtau = (ds/dtau) / tau^p - p s / tau^{p+1}.
+void PathProblem::RatioJacobian(const double* t, const double* tau,
+                                std::span<double> values) const {
+  const double inv_four_ka2 = 1.0 / (4.0 * ka_ * ka_);
+  const double inv_four_kalpha2 = 1.0 / (4.0 * kalpha_ * kalpha_);
+  std::size_t pos = 4 * static_cast<std::size_t>(m_);  // after (19), (20)
+  const int last = m_ - 1;
+  for (int j = 0; j <= m_; ++j) {
+    const bool end = j == 0 || j == m_;
+    const double p = end ? 1.0 : 2.0;
+    const double scale = end ? tau[j] : tau[j] * tau[j];
+    const int entries = (j > 0 ? 1 : 0) + (j < m_ ? 1 : 0) + 1;
+    for (int kind = 0; kind < 2; ++kind) {
+      double s_value;
+      if (end) {
+        const int seg = j == 0 ? 0 : last;
+        s_value = kind == 0 ? ScaledEnd(t[seg], tau[j], length_[seg], ka_)
+                            : ScaledEnd(t[seg], tau[j], angle_[seg], kalpha_);
+      } else {
+        s_value = kind == 0 ? ScaledMiddle(t[j - 1], t[j], tau[j], length_sq_[j],
+                                           length_sq_[j - 1], dot_c_[j], inv_four_ka2)
+                            : ScaledMiddle(t[j - 1], t[j], tau[j], angle_sq_[j],
+                                           angle_sq_[j - 1], dot_r_[j], inv_four_kalpha2);
+      }
+      for (int e = 0; e < entries; ++e) values[pos + e] /= scale;
+      values[pos + entries - 1] -= p * s_value / (scale * tau[j]);  // tau_j last
+      pos += entries;
+    }
+  }
 }
 
 bool PathProblem::reset(std::span<double> x) const {

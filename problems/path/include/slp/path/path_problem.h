@@ -53,6 +53,15 @@
 //     (38)-(40): the same with theta, R, K_alpha.
 //   The scaled rows are undefined at T_i <= 0; evaluations there return
 //   EvalStatus::kFailed (the column bounds keep T_i > 0).
+//   RowForm::kRatio: the scaled rows divided by tau_j (end blends) or
+//   tau_j^2 (middle blends), so each row is dimensionless:
+//     (31) D_1 / (2 K_a tau_0 T_1) - 1        = a / K_a - 1
+//     (30) (|v^{i+1} - v^i| / (2 K_a tau_i))^2 - 1 = (a / K_a)^2 - 1
+//   An absolute feasibility tolerance on these rows is a relative tolerance
+//   on the limits (1e-9 on the row is a ratio a/K_a <= 1 + 1e-9, resp.
+//   1 + 5e-10), which the seconds-valued scaled rows do not give when tau
+//   is small. Undefined at tau_j <= 0 (kFailed). Default of the trust
+//   region in `pathplan`.
 //
 // Here D_i = |p^i - p^{i-1}|, C_{i+1} = (p^{i+1}-p^i).(p^i-p^{i-1}),
 // R_{i+1} = (rho^{i+1}.rho^i) theta_{i+1} theta_i, all precomputed; every
@@ -69,7 +78,7 @@
 namespace slp::path {
 
 /// How the nonlinear rows are written; see the header comment.
-enum class RowForm { kPaper, kScaled };
+enum class RowForm { kPaper, kScaled, kRatio };
 
 class PathProblem : public slp::Problem {
  public:
@@ -163,6 +172,8 @@ class PathProblem : public slp::Problem {
                                             std::string* where = nullptr) const;
 
  private:
+  // kRatio: converts the scaled rows' Jacobian in `values` in place.
+  void RatioJacobian(const double* t, const double* tau, std::span<double> values) const;
   // Accelerations of blend j (0..m) at schedule x, with velocities from the
   // stored segment vectors (accurate when v^{j+1} ~ v^j).
   void BlendAccelerations(std::span<const double> x, int j, double& linear,
