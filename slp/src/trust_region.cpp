@@ -266,7 +266,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     rec.accepted = accepted;
     if (accepted) {
       rec.step_norm = InfNormDiff(trial.x, x.x);
-      AdaptScales(x.x, trial.x, radius, scale, last_step);
+      if (t.adaptive_scaling) AdaptScales(x.x, trial.x, radius, scale, last_step);
       if (ratio >= t.grow_ratio && step >= 0.5 * radius)
         radius = std::min(radius * t.grow_factor, t.max_radius);
       else if (ratio < t.shrink_ratio)

@@ -122,6 +122,12 @@ struct TrustRegionOptions {
   double steering_fraction = 0.1;     ///< Required share of the achievable
                                       ///< linearised infeasibility reduction.
   bool use_reset = false;             ///< Apply the problem's reset hook.
+  /// Per-variable box scales: halve a variable's share of the box when its
+  /// step changes sign, double it (up to 1) when it keeps running into the
+  /// box edge. Off by default: on the path problem's ratio rows it made 2
+  /// of 10 random 100-segment paths fail (numerically infeasible LPs in
+  /// near-degenerate boxes) where the plain box converged on all 10.
+  bool adaptive_scaling = false;
   /// At a converged point whose KKT residual is above the tolerance, try
   /// Newton's method on the active set's KKT system (finite-difference
   /// Hessian) and keep the result only if it is feasible, not worse and
