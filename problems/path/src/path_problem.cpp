@@ -446,35 +446,72 @@ Schedule PathProblem::FeasibleStart() const {
   // Each blend ends at or below this share of its acceleration limits.
   constexpr double kTarget = 0.99;
   constexpr double kGrowth = 1.25;
-
-  std::vector<double> base(static_cast<std::size_t>(m_));
-  for (int i = 0; i < m_; ++i) base[i] = std::max(time_lower_[i], kTimeFloor);
+  // Local passes before the global fallback (collinear runs need a few).
+  constexpr int kMaxSweeps = 100;
 
   std::vector<double> x(static_cast<std::size_t>(num_variables()));
-  const auto build = [&](double scale) {
-    for (int i = 0; i < m_; ++i) x[i] = base[i] * scale;
-    (void)reset(x);
+  for (int i = 0; i < m_; ++i) x[i] = std::max(time_lower_[i], kTimeFloor);
+  (void)reset(x);
+  const auto blend_ratio = [&](int j) {
+    double linear = 0.0, angular = 0.0;
+    BlendAccelerations(x, j, linear, angular);
+    return std::max(linear / ka_, angular / kalpha_);
   };
-  const auto worst_ratio = [&]() {
-    double worst = 0.0;
-    for (int j = 0; j <= m_; ++j) {
-      double linear = 0.0, angular = 0.0;
-      BlendAccelerations(x, j, linear, angular);
-      worst = std::max({worst, linear / ka_, angular / kalpha_});
-    }
-    return worst;
+  // tau_j as reset() writes it (rows (19), (20) hold with zero residual).
+  const auto set_tau = [&](int j) {
+    if (j < 0 || j > m_) return;
+    if (j == 0) x[m_] = x[0] / k_;
+    else if (j == m_) x[2 * m_] = x[m_ - 1] / k_;
+    else x[m_ + j] = std::min(x[j - 1], x[j]) / k_;
   };
 
-  build(1.0);
+  // Local repair: a blend over its limits raises the shorter of its two
+  // segment times to a common t (the longer one is left alone: tau is
+  // capped by the shorter, rows (19)/(20)), with t found by
+  // t <- t sqrt(ratio(t) / target), exact when the velocity change falls
+  // like 1/t. So each corner gets only the time it needs and one tight
+  // corner no longer slows the whole path (as one global factor did).
+  // Raising one side can increase a neighbour's velocity change (nearly
+  // collinear runs), hence the sweeps; T only ever grows.
+  const auto raise = [&](int j, double t) {
+    if (j > 0) x[j - 1] = std::max(x[j - 1], t);
+    if (j < m_) x[j] = std::max(x[j], t);
+    for (int b = j - 1; b <= j + 1; ++b) set_tau(b);
+  };
+  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+    bool changed = false;
+    for (int j = 0; j <= m_; ++j) {
+      double ratio = blend_ratio(j);
+      if (!(ratio > kTarget)) continue;
+      double t = j == 0 ? x[0] : j == m_ ? x[m_ - 1] : std::min(x[j - 1], x[j]);
+      for (int it = 0; it < 6 && ratio > kTarget; ++it) {
+        t *= std::sqrt(ratio / kTarget) * (1.0 + 1e-6);
+        raise(j, t);
+        ratio = blend_ratio(j);
+      }
+      changed = true;
+    }
+    if (!changed) break;
+  }
+
+  // Fallback (and guarantee): scale everything together by the least power
+  // of 1.25 that leaves every blend at or below the target; accelerations
+  // fall like 1/s^2, and rounding may leave it one step short.
+  const auto worst_ratio = [&]() {
+    double worst = 0.0;
+    for (int j = 0; j <= m_; ++j) worst = std::max(worst, blend_ratio(j));
+    return worst;
+  };
   const double ratio = worst_ratio();
-  double scale = 1.0;
   if (ratio > kTarget) {
-    // Scaling T and tau by s divides every acceleration by s^2: jump
-    // straight to the least power of 1.25 that suffices, then confirm
-    // (rounding may leave it one step short).
+    const std::vector<double> local(x.begin(), x.begin() + m_);
+    const auto build = [&](double scale) {
+      for (int i = 0; i < m_; ++i) x[i] = local[i] * scale;
+      (void)reset(x);
+    };
     const double steps =
         std::ceil(std::log(ratio / kTarget) / (2.0 * std::log(kGrowth)));
-    scale = std::pow(kGrowth, std::max(0.0, steps));
+    double scale = std::pow(kGrowth, std::max(0.0, steps));
     build(scale);
     for (int guard = 0; guard < 64 && worst_ratio() > kTarget; ++guard) {
       scale *= kGrowth;
