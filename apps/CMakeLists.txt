@@ -1,4 +1,5 @@
 # Command-line tools.
 add_subdirectory(pathplan)
 add_subdirectory(slp)
+add_subdirectory(bench)
 add_subdirectory(slp-study)
