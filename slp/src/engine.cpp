@@ -154,9 +154,16 @@ KktEstimate CertifyInBox(SolveContext& ctx, const EvaluatedPoint& x, double box)
       hi[j] = std::min(model.x_upper()[j], x.x[j] + r);
       if (lo[j] > hi[j]) lo[j] = hi[j] = x.x[j];
     }
-    if (lp.SetBox(lo, hi) && lp.Solve(ctx.options.lp) == LpStatus::kOptimal) {
-      y.assign(lp.row_duals().begin(), lp.row_duals().end());
-      z.assign(lp.reduced_costs().begin(), lp.reduced_costs().end());
+    // A throwing backend must not escape Solve() from here (this runs after
+    // the algorithm's try block): no duals, least squares is used instead.
+    try {
+      if (lp.SetBox(lo, hi) && lp.Solve(ctx.options.lp) == LpStatus::kOptimal) {
+        y.assign(lp.row_duals().begin(), lp.row_duals().end());
+        z.assign(lp.reduced_costs().begin(), lp.reduced_costs().end());
+      }
+    } catch (...) {
+      y.clear();
+      z.clear();
     }
   }
   ctx.CountLp(lp);
@@ -347,6 +354,10 @@ SolveResult Solve(const Problem& problem, const SolverOptions& options,
       outcome = RunAlgorithm(ctx, x);
     } catch (const std::exception& e) {
       outcome = {SolveStatus::kLpFailure, std::string("exception in the solve: ") + e.what()};
+    } catch (...) {
+      // A backend or problem plug-in may throw anything (CLP's CoinError is
+      // not a std::exception); the best point found so far is still returned.
+      outcome = {SolveStatus::kLpFailure, "exception in the solve (not a std::exception)"};
     }
   }
   result.iterations = static_cast<int>(result.history.size()) - 1;
