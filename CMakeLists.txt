@@ -45,3 +45,7 @@ endif()
 
 # Install rules and the slp CMake package (find_package(slp CONFIG)).
 include(cmake/install.cmake)
+
+if(SLP_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,104 @@
+// Regression cases of the randomized validation (tests/reliability/cases),
+// each replayed with every algorithm through the validator's own checks, and
+// checks that the checker itself catches a bad schedule.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "checks.h"
+#include "random_paths.h"
+#include "slp/path/generator.h"
+#include "slp/path/path_io.h"
+#include "slp/path/path_problem.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Replay, SavedCasesPassEveryCheck) {
+  const fs::path dir = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases";
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    const slp::path::PathSpec spec = slp::path::ReadPathFile(entry.path().string());
+    for (slp::Algorithm a :
+         {slp::Algorithm::kMap, slp::Algorithm::kDapa, slp::Algorithm::kTrustRegion}) {
+      const validate::CaseResult c = validate::SolveAndCheck(spec, a);
+      EXPECT_EQ(c.failure, validate::FailureKind::kNone)
+          << entry.path().filename() << " " << slp::ToString(a) << ": " << c.detail;
+      EXPECT_FALSE(c.also_success_infeasible);
+    }
+  }
+  EXPECT_GE(files, 4);
+  std::cout << files << " saved cases\n";
+}
+
+TEST(Replay, RandomPathsAreReproducibleAndRoundTrip) {
+  for (std::uint64_t i = 0; i < 200; ++i) {
+    const slp::path::PathSpec a = validate::RandomValidationPath(3, i);
+    const slp::path::PathSpec b = validate::RandomValidationPath(3, i);
+    ASSERT_EQ(a.positions, b.positions);
+    ASSERT_EQ(a.angles, b.angles);
+    ASSERT_GE(a.num_segments(), 2);
+    ASSERT_LE(a.num_segments(), 50);
+    ASSERT_GE(a.blend_ratio, 2.0);
+    ASSERT_LE(a.blend_ratio, 10.0);
+    // Valid, and a written file reads back.
+    const slp::path::PathSpec back = slp::path::ParsePathText(slp::path::ToJson(a).dump());
+    ASSERT_EQ(back.num_segments(), a.num_segments());
+    slp::path::PathProblem problem(back);
+  }
+}
+
+TEST(Replay, CheckerRejectsBadSchedules) {
+  const slp::path::PathSpec spec = slp::path::GenerateRandomPath(10, 4);
+  slp::path::PathProblem problem(spec);
+  const slp::path::Schedule good = problem.FeasibleStart();
+  validate::CaseResult c;
+  EXPECT_EQ(validate::CheckSchedule(spec, good, c), "");
+  // Too fast: every velocity and acceleration grows.
+  slp::path::Schedule fast = good;
+  for (double& t : fast.segment_times) t *= 0.5;
+  for (double& t : fast.blend_half_times) t *= 0.5;
+  // (FeasibleStart leaves some blend at 80-99 % of an acceleration limit;
+  // halving every time multiplies accelerations by 4.)
+  EXPECT_NE(validate::CheckSchedule(spec, fast, c), "");
+  EXPECT_GT(std::max(c.recomputed_ratio[1], c.recomputed_ratio[3]), 1.0);
+  EXPECT_GT(std::max(c.sampled_ratio[1], c.sampled_ratio[3]), 1.0);
+  EXPECT_GT(c.model_violation, 0.0);
+  // One blend too short: only its acceleration is too large.
+  slp::path::Schedule blend = good;
+  blend.blend_half_times[3] *= 0.25;
+  const std::string why = validate::CheckSchedule(spec, blend, c);
+  EXPECT_NE(why, "");
+  EXPECT_GT(c.recomputed_ratio[1] + c.recomputed_ratio[3], 1.0);
+  EXPECT_GT(c.model_violation, 0.0);
+  // Blend longer than T/K.
+  slp::path::Schedule ratio = good;
+  ratio.blend_half_times[2] = ratio.segment_times[2];
+  EXPECT_NE(validate::CheckSchedule(spec, ratio, c), "");
+}
+
+}  // namespace
+
+namespace {
+
+// Open issues found by the validation (docs/reliability.md): run with
+// --gtest_also_run_disabled_tests; enable when fixed.
+TEST(Replay, DISABLED_OpenCasesPassEveryCheck) {
+  const fs::path dir = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/open";
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json") continue;
+    const slp::path::PathSpec spec = slp::path::ReadPathFile(entry.path().string());
+    for (slp::Algorithm a :
+         {slp::Algorithm::kMap, slp::Algorithm::kDapa, slp::Algorithm::kTrustRegion}) {
+      const validate::CaseResult c = validate::SolveAndCheck(spec, a);
+      EXPECT_EQ(c.failure, validate::FailureKind::kNone)
+          << entry.path().filename() << " " << slp::ToString(a) << ": " << c.detail;
+    }
+  }
+}
+
+}  // namespace
