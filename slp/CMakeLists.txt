@@ -11,7 +11,9 @@ add_library(slp_core
   src/restoration.cpp
   src/derivatives.cpp
   src/plugin.cpp
-  src/polish.cpp)
+  src/polish.cpp
+  src/sparse_kkt.cpp
+  src/eqp_step.cpp)
 add_library(slp::core ALIAS slp_core)
 target_include_directories(slp_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

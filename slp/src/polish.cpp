@@ -46,8 +46,6 @@
 // SLP_DEBUG_POLISH (environment) prints one line per Newton step to stderr.
 #include "polish.h"
 
-#include <SuiteSparseQR.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -57,24 +55,10 @@
 #include <utility>
 #include <vector>
 
+#include "sparse_kkt.h"
+
 namespace slp::internal {
 namespace {
-
-/// cholmod_common with start/finish tied to scope.
-class CholmodCommon {
- public:
-  CholmodCommon() {
-    cholmod_l_start(&cc_);
-    cc_.print = 0;
-  }
-  ~CholmodCommon() { cholmod_l_finish(&cc_); }
-  CholmodCommon(const CholmodCommon&) = delete;
-  CholmodCommon& operator=(const CholmodCommon&) = delete;
-  cholmod_common* get() { return &cc_; }
-
- private:
-  cholmod_common cc_;
-};
 
 /// Multipliers below this (times max(1, ||grad f||_inf)) count as zero (as
 /// in kkt.cpp).
@@ -105,46 +89,7 @@ struct ActiveSet {
   std::vector<double> fixed_value;      ///< Per column: the bound it is fixed at.
 };
 
-/// A matrix entry in coordinate form.
-struct Entry {
-  long long col, row;
-  double v;
-};
-
-/// Compressed columns of the coordinate entries (dim x dim), duplicates
-/// summed, rows sorted within each column; O(entries + dim) apart from the
-/// per-column sorts (columns are short).
-void ToCompressedColumns(long long dim, const std::vector<Entry>& ent,
-                         std::vector<SuiteSparse_long>& colp,
-                         std::vector<SuiteSparse_long>& rowi, std::vector<double>& val) {
-  std::vector<SuiteSparse_long> start(dim + 1, 0);
-  for (const Entry& e : ent) ++start[e.col + 1];
-  for (long long c = 0; c < dim; ++c) start[c + 1] += start[c];
-  std::vector<std::pair<SuiteSparse_long, double>> bucket(ent.size());
-  {
-    std::vector<SuiteSparse_long> fill(start.begin(), start.end() - 1);
-    for (const Entry& e : ent) bucket[fill[e.col]++] = {e.row, e.v};
-  }
-  colp.assign(dim + 1, 0);
-  rowi.clear();
-  val.clear();
-  rowi.reserve(ent.size());
-  val.reserve(ent.size());
-  for (long long c = 0; c < dim; ++c) {
-    auto first = bucket.begin() + start[c], last = bucket.begin() + start[c + 1];
-    std::sort(first, last, [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (auto it = first; it != last;) {
-      const SuiteSparse_long r = it->first;
-      double v = 0.0;
-      for (; it != last && it->first == r; ++it) v += it->second;
-      if (v != 0.0) {
-        rowi.push_back(r);
-        val.push_back(v);
-      }
-    }
-    colp[c + 1] = static_cast<SuiteSparse_long>(rowi.size());
-  }
-}
+using Entry = SparseEntry;
 
 /// One Newton run's best iterate.
 struct Candidate {
@@ -427,62 +372,16 @@ class Polisher {
         ent.push_back({f, nf + a, v});   //  J_AF
       }
     }
-    std::vector<SuiteSparse_long> colp, rowi;
-    std::vector<double> val;
-    ToCompressedColumns(dim, ent, colp, rowi, val);
-    std::vector<Entry>().swap(ent);
     std::vector<double> rhs(dim, 0.0);
     for (long long f = 0; f < nf; ++f) rhs[f] = -p.gradient[free_[f]];
     for (long long a = 0; a < na; ++a) rhs[nf + a] = -(p.g[as.rows[a]] - as.target[a]);
-
-    // Equilibrate: rows by their inf norm, then columns by their 2-norm.
-    std::vector<double> rs(dim, 0.0), cs(dim, 0.0);
-    for (std::size_t e = 0; e < val.size(); ++e)
-      rs[rowi[e]] = std::max(rs[rowi[e]], std::abs(val[e]));
-    for (double& s : rs) s = s > 0.0 && std::isfinite(s) ? 1.0 / s : 1.0;
-    for (long long c = 0; c < dim; ++c) {
-      double sum = 0.0;
-      for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) {
-        val[e] *= rs[rowi[e]];
-        sum += val[e] * val[e];
-      }
-      cs[c] = sum > 0.0 && std::isfinite(sum) ? 1.0 / std::sqrt(sum) : 1.0;
-      for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) val[e] *= cs[c];
-    }
-
-    CholmodCommon cc;
-    cholmod_sparse* k = cholmod_l_allocate_sparse(
-        static_cast<std::size_t>(dim), static_cast<std::size_t>(dim), val.size(),
-        /*sorted=*/1, /*packed=*/1, /*stype=*/0, CHOLMOD_REAL, cc.get());
-    cholmod_dense* b = cholmod_l_allocate_dense(static_cast<std::size_t>(dim), 1,
-                                                static_cast<std::size_t>(dim), CHOLMOD_REAL,
-                                                cc.get());
-    bool ok = k != nullptr && b != nullptr;
-    if (ok) {
-      std::copy(colp.begin(), colp.end(), static_cast<SuiteSparse_long*>(k->p));
-      std::copy(rowi.begin(), rowi.end(), static_cast<SuiteSparse_long*>(k->i));
-      std::copy(val.begin(), val.end(), static_cast<double*>(k->x));
-      double* bx = static_cast<double*>(b->x);
-      for (long long r = 0; r < dim; ++r) bx[r] = rhs[r] * rs[r];
-      cholmod_dense* u = SuiteSparseQR<double>(SPQR_ORDERING_DEFAULT, SPQR_DEFAULT_TOL, k, b,
-                                               cc.get());
-      ok = u != nullptr && u->nrow == static_cast<std::size_t>(dim);
-      if (ok) {
-        const double* ux = static_cast<const double*>(u->x);
-        d.assign(nf, 0.0);
-        y_new.assign(na, 0.0);
-        for (long long c = 0; c < dim && ok; ++c) {
-          const double v = ux[c] * cs[c];
-          if (!std::isfinite(v)) ok = false;
-          else if (c < nf) d[c] = v;
-          else y_new[c - nf] = v;
-        }
-      }
-      cholmod_l_free_dense(&u, cc.get());
-    }
-    cholmod_l_free_sparse(&k, cc.get());
-    cholmod_l_free_dense(&b, cc.get());
-    return ok;
+    std::vector<double> u;
+    const bool ok = SolveSquareQr(dim, ent, rhs, u);
+    std::vector<Entry>().swap(ent);
+    if (!ok) return false;
+    d.assign(u.begin(), u.begin() + nf);
+    y_new.assign(u.begin() + nf, u.end());
+    return true;
   }
 
   const NlpModel& model_;

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "engine_internal.h"
+#include "eqp_step.h"
 
 namespace slp::internal {
 namespace {
@@ -208,7 +209,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     for (int j = 0; j < n; ++j) grad_d += x.gradient[j] * (trial.x[j] - x.x[j]);
     const double phi = merit(x);
     const double pred = -weight * grad_d + nu * (h - lin_inf);
-    const double step = InfNormDiff(trial.x, x.x);
+    double step = InfNormDiff(trial.x, x.x);
     const double x_norm = InfNorm(x.x);
     const bool feasible = model.IsFeasible(x);
     rec.max_step_bound = radius;
@@ -241,8 +242,26 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
 
     bool accepted = false;
     double ratio = -kInfinity;
-    if (model.EvaluateValues(trial)) ratio = (phi - merit(trial)) / pred;
-    if (ratio < t.accept_ratio && trial.has_values && model.L1Violation(trial) > 0.0) {
+    // Second-order (EQP) step first (eqp_step.h); the LP step as before if
+    // there is none or the ratio test rejects it.
+    EqpStep eqp;
+    bool second_order = false;
+    if (t.second_order && !phase1 &&
+        (model.num_nonlinear_rows() == 0 || t.second_order_nonlinear_rows) &&
+        ComputeEqpStep(model, x, lp.x(), lp.row_duals(), lo, hi, weight, nu, {}, &eqp)) {
+      EvaluatedPoint second;
+      second.x = std::move(eqp.x);
+      const double r2 = model.EvaluateValues(second) ? (phi - merit(second)) / eqp.predicted : -kInfinity;
+      if (r2 >= t.accept_ratio) {
+        trial = std::move(second);
+        ratio = r2;
+        step = InfNormDiff(trial.x, x.x);
+        second_order = true;
+        rec.note = "second-order step";
+      }
+    }
+    if (!second_order && model.EvaluateValues(trial)) ratio = (phi - merit(trial)) / pred;
+    if (!second_order && ratio < t.accept_ratio && trial.has_values && model.L1Violation(trial) > 0.0) {
       // Second-order correction: keep J(x_k) but take the row constants from
       // the trial point, so the LP sees the curvature the step ran into.
       EvaluatedPoint shifted = trial;

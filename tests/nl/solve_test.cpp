@@ -26,28 +26,16 @@ using namespace slp_nl_test;
 /// not reach the reference, and why.
 const std::map<std::string, std::string>& KnownFailures() {
   static const std::map<std::string, std::string> failures = {
-      // SLP uses first-order (linear) models only: on unconstrained
-      // least-squares problems it moves like steepest descent inside the
-      // trust region and converges linearly, so 500 iterations do not
-      // reach 1e-6 on these curved valleys (rosenbr reaches 1e-9 after
-      // ~20000 iterations).
-      {"biggs6", "iteration limit (first-order SLP on a nonzero-curvature least-squares valley)"},
-      {"brybnd", "iteration limit (first-order SLP, f = 3.06 after 500 iterations)"},
-      {"eigenals", "iteration limit (110 variables, first-order SLP, f = 5.15)"},
-      {"growthls", "iteration limit (badly scaled exponential fit, f = 185)"},
-      {"gulf", "iteration limit (first-order SLP, f = 6.5)"},
-      {"hatflde", "iteration limit (f = 1.9e-6 against 4.4e-7: within 1.5e-6, outside 1e-6)"},
-      {"heart6ls", "iteration limit (Ipopt itself needs 876 iterations)"},
-      {"morebv", "iteration limit (f = 6.3e-5, slow first-order tail)"},
-      {"pfit1ls", "iteration limit (Ipopt needs 263 iterations; first-order SLP stalls at 0.18)"},
-      {"rosenbr", "iteration limit (Rosenbrock valley; f = 0.14 after 500 iterations)"},
-      {"vardim", "iteration limit (f = 0.05, first-order SLP)"},
-      {"watson", "iteration limit (f = 0.023, first-order SLP)"},
+      // Unconstrained least squares that the second-order (EQP) step
+      // does not finish in 500 iterations either (it solves biggs6, brybnd,
+      // eigenals, gulf, hatflde, morebv, pfit1ls, rosenbr, vardim and the
+      // quadratic hs268; f after 500 iterations as measured with it).
+      {"growthls", "iteration limit (badly scaled exponential fit, f = 12.4)"},
+      {"heart6ls", "iteration limit (f = 0.42; Ipopt itself needs 876 iterations)"},
+      {"watson", "iteration limit (f = 5.3e-4)"},
       // Constrained.
       {"hs116", "reported locally infeasible: the l1 trust region stalls at "
                 "max violation 1.2e-2 from the model's (infeasible) x0"},
-      {"hs268", "iteration limit (f = 2.44; the objective's constant 14463 "
-                "cancels, ill-conditioned quadratic)"},
   };
   return failures;
 }

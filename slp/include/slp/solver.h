@@ -133,6 +133,23 @@ struct TrustRegionOptions {
   /// Hessian) and keep the result only if it is feasible, not worse and
   /// better certified.
   bool polish = true;
+  /// Second-order (EQP) step, as in SLQP: the LP's active rows and bound
+  /// columns form a working set, an equality-constrained QP with the
+  /// finite-difference Hessian of the Lagrangian (LP duals as multipliers,
+  /// shifted to be positive definite on the working set's null space)
+  /// gives a Newton step, and the trial point LP step + alpha (EQP - LP)
+  /// is judged by the ratio test against a quadratic penalty model; if it
+  /// is rejected the LP step is tried as before. Skipped when the Hessian
+  /// needs more than 200 derivative evaluations (colours; a nonlinear
+  /// objective counts one per free column). Measured on the AMPL set: 23
+  /// -> 32 of 37 models reach the reference with it on problems without
+  /// nonlinear rows.
+  bool second_order = true;
+  /// Also use the second-order step when the problem has nonlinear rows.
+  /// Off by default: on hs108 (nonconvex quadratic rows) it converged to a
+  /// worse KKT point (f = -0.675 against -0.866), and on the path problems
+  /// it was never accepted (5 random 100-segment paths: same iterations).
+  bool second_order_nonlinear_rows = false;
 };
 
 struct FeasibilityTolerance {

@@ -1,0 +1,203 @@
+// sparse_kkt.cpp — see sparse_kkt.h.
+#include "sparse_kkt.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace slp::internal {
+
+void ToCompressedColumns(long long dim, const std::vector<SparseEntry>& ent,
+                         std::vector<SuiteSparse_long>& colp,
+                         std::vector<SuiteSparse_long>& rowi, std::vector<double>& val) {
+  std::vector<SuiteSparse_long> start(dim + 1, 0);
+  for (const SparseEntry& e : ent) ++start[e.col + 1];
+  for (long long c = 0; c < dim; ++c) start[c + 1] += start[c];
+  std::vector<std::pair<SuiteSparse_long, double>> bucket(ent.size());
+  {
+    std::vector<SuiteSparse_long> fill(start.begin(), start.end() - 1);
+    for (const SparseEntry& e : ent) bucket[fill[e.col]++] = {e.row, e.v};
+  }
+  colp.assign(dim + 1, 0);
+  rowi.clear();
+  val.clear();
+  rowi.reserve(ent.size());
+  val.reserve(ent.size());
+  for (long long c = 0; c < dim; ++c) {
+    auto first = bucket.begin() + start[c], last = bucket.begin() + start[c + 1];
+    std::sort(first, last, [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto it = first; it != last;) {
+      const SuiteSparse_long r = it->first;
+      double v = 0.0;
+      for (; it != last && it->first == r; ++it) v += it->second;
+      if (v != 0.0) {
+        rowi.push_back(r);
+        val.push_back(v);
+      }
+    }
+    colp[c + 1] = static_cast<SuiteSparse_long>(rowi.size());
+  }
+}
+
+bool SolveSquareQr(long long dim, const std::vector<SparseEntry>& ent,
+                   const std::vector<double>& rhs, std::vector<double>& solution) {
+  if (dim <= 0 || static_cast<long long>(rhs.size()) != dim) return false;
+  std::vector<SuiteSparse_long> colp, rowi;
+  std::vector<double> val;
+  ToCompressedColumns(dim, ent, colp, rowi, val);
+  // Equilibrate: rows by their inf norm, then columns by their 2-norm.
+  std::vector<double> rs(dim, 0.0), cs(dim, 0.0);
+  for (std::size_t e = 0; e < val.size(); ++e)
+    rs[rowi[e]] = std::max(rs[rowi[e]], std::abs(val[e]));
+  for (double& s : rs) s = s > 0.0 && std::isfinite(s) ? 1.0 / s : 1.0;
+  for (long long c = 0; c < dim; ++c) {
+    double sum = 0.0;
+    for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) {
+      val[e] *= rs[rowi[e]];
+      sum += val[e] * val[e];
+    }
+    cs[c] = sum > 0.0 && std::isfinite(sum) ? 1.0 / std::sqrt(sum) : 1.0;
+    for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) val[e] *= cs[c];
+  }
+
+  CholmodCommon cc;
+  cholmod_sparse* k = cholmod_l_allocate_sparse(
+      static_cast<std::size_t>(dim), static_cast<std::size_t>(dim), val.size(),
+      /*sorted=*/1, /*packed=*/1, /*stype=*/0, CHOLMOD_REAL, cc.get());
+  cholmod_dense* b = cholmod_l_allocate_dense(static_cast<std::size_t>(dim), 1,
+                                              static_cast<std::size_t>(dim), CHOLMOD_REAL,
+                                              cc.get());
+  bool ok = k != nullptr && b != nullptr;
+  if (ok) {
+    std::copy(colp.begin(), colp.end(), static_cast<SuiteSparse_long*>(k->p));
+    std::copy(rowi.begin(), rowi.end(), static_cast<SuiteSparse_long*>(k->i));
+    std::copy(val.begin(), val.end(), static_cast<double*>(k->x));
+    double* bx = static_cast<double*>(b->x);
+    for (long long r = 0; r < dim; ++r) bx[r] = rhs[r] * rs[r];
+    cholmod_dense* u =
+        SuiteSparseQR<double>(SPQR_ORDERING_DEFAULT, SPQR_DEFAULT_TOL, k, b, cc.get());
+    ok = u != nullptr && u->nrow == static_cast<std::size_t>(dim);
+    if (ok) {
+      const double* ux = static_cast<const double*>(u->x);
+      solution.assign(dim, 0.0);
+      for (long long c = 0; c < dim && ok; ++c) {
+        solution[c] = ux[c] * cs[c];
+        if (!std::isfinite(solution[c])) ok = false;
+      }
+    }
+    cholmod_l_free_dense(&u, cc.get());
+  }
+  cholmod_l_free_sparse(&k, cc.get());
+  cholmod_l_free_dense(&b, cc.get());
+  return ok;
+}
+
+ColumnEntries::ColumnEntries(const NlpModel& model) {
+  const SparsityPattern& pat = model.pattern();
+  const int n = model.n();
+  start.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pat.size(); ++k) ++start[pat.cols[k] + 1];
+  for (int j = 0; j < n; ++j) start[j + 1] += start[j];
+  entries.assign(pat.size(), 0);
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < pat.size(); ++k) entries[fill[pat.cols[k]]++] = static_cast<int>(k);
+}
+
+FdHessian::FdHessian(const NlpModel& model, const ColumnEntries& columns)
+    : model_(model), columns_(columns) {}
+
+int FdHessian::Colour(const std::vector<int>& free_cols, const std::vector<int>& fpos,
+                      std::span<const double> y, double weight) {
+  const SparsityPattern& pat = model_.pattern();
+  const int n = model_.n(), m = model_.m();
+  free_ = free_cols;
+  fpos_ = fpos;
+  curved_row_.assign(m, 0);
+  for (int i = 0; i < m; ++i)
+    if (!model_.row_is_linear(i) && y[i] != 0.0 && std::isfinite(y[i])) curved_row_[i] = 1;
+  colour_.assign(n, -1);
+  num_colours_ = 0;
+  dense_objective_ = !model_.objective_is_linear() && weight != 0.0;
+  if (dense_objective_) {
+    for (std::size_t f = 0; f < free_.size(); ++f) colour_[free_[f]] = static_cast<int>(f);
+    num_colours_ = static_cast<int>(free_.size());
+    return num_colours_;
+  }
+  const std::vector<int>& rstart = model_.row_entry_start();
+  const std::vector<int>& rentries = model_.row_entries();
+  std::vector<int> stamp;  // stamp[c] == j: colour c is used by a neighbour of j
+  for (int j : free_) {
+    bool has_rows = false;
+    for (int e = columns_.start[j]; e < columns_.start[j + 1]; ++e) {
+      const int i = pat.rows[columns_.entries[e]];
+      if (!curved_row_[i]) continue;
+      has_rows = true;
+      for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
+        const int c = colour_[pat.cols[rentries[q]]];
+        if (c >= 0) stamp[c] = j;
+      }
+    }
+    if (!has_rows) continue;  // no curvature: never perturbed
+    int c = 0;
+    while (c < static_cast<int>(stamp.size()) && stamp[c] == j) ++c;
+    if (c == static_cast<int>(stamp.size())) stamp.push_back(-1);
+    colour_[j] = c;
+    num_colours_ = std::max(num_colours_, c + 1);
+  }
+  return num_colours_;
+}
+
+bool FdHessian::Evaluate(const EvaluatedPoint& p, std::span<const double> y, double weight,
+                         std::vector<SparseEntry>& h) const {
+  if (num_colours_ == 0) return true;
+  const SparsityPattern& pat = model_.pattern();
+  const std::vector<int>& rstart = model_.row_entry_start();
+  const std::vector<int>& rentries = model_.row_entries();
+  std::vector<std::vector<int>> groups(num_colours_);
+  for (int j : free_)
+    if (colour_[j] >= 0) groups[colour_[j]].push_back(j);
+  std::vector<double> step(model_.n(), 0.0);
+  constexpr double kRootEps = 1.4901161193847656e-08;  // sqrt(2^-52)
+  EvaluatedPoint q;
+  auto add = [&](int c, int j, double v) {
+    if (v == 0.0 || !std::isfinite(v) || fpos_[c] < 0) return;
+    const long long a = fpos_[c], b = fpos_[j];
+    h.push_back({b, a, 0.5 * v});
+    h.push_back({a, b, 0.5 * v});
+  };
+  for (const std::vector<int>& group : groups) {
+    if (group.empty()) continue;
+    q.x = p.x;
+    for (int j : group) {
+      double s = kRootEps * (1.0 + std::abs(p.x[j]));
+      if (p.x[j] + s > model_.x_upper()[j]) s = -s;
+      q.x[j] = p.x[j] + s;
+      step[j] = q.x[j] - p.x[j];  // the step actually taken
+      if (step[j] == 0.0) return false;
+    }
+    if (!model_.EvaluateDerivatives(q)) {
+      for (int j : group) {  // the other side once (a domain edge just past x)
+        q.x[j] = p.x[j] - step[j];
+        step[j] = q.x[j] - p.x[j];
+      }
+      if (!model_.EvaluateDerivatives(q)) return false;
+    }
+    for (int j : group) {
+      const double inv = 1.0 / step[j];
+      if (dense_objective_)
+        for (int c : free_) add(c, j, weight * (q.gradient[c] - p.gradient[c]) * inv);
+      for (int e = columns_.start[j]; e < columns_.start[j + 1]; ++e) {
+        const int i = pat.rows[columns_.entries[e]];
+        if (!curved_row_[i]) continue;
+        const double yi = y[i];
+        for (int r = rstart[i]; r < rstart[i + 1]; ++r) {
+          const int k = rentries[r];
+          add(pat.cols[k], j, -yi * (q.jacobian[k] - p.jacobian[k]) * inv);
+        }
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace slp::internal

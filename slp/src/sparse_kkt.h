@@ -1,0 +1,85 @@
+// sparse_kkt.h (internal) — sparse building blocks shared by the KKT polish
+// (polish.cpp) and the trust region's second-order step (eqp_step.cpp):
+// coordinate -> compressed columns, a scoped cholmod_common, an equilibrated
+// SPQR solve of a square (possibly rank-deficient) system, a CHOLMOD
+// Cholesky that reports "not positive definite", and the coloured
+// finite-difference Hessian of a Lagrangian.
+#pragma once
+
+#include <SuiteSparseQR.hpp>
+
+#include <span>
+#include <vector>
+
+#include "nlp_model.h"
+
+namespace slp::internal {
+
+/// cholmod_common with start/finish tied to scope.
+class CholmodCommon {
+ public:
+  CholmodCommon() {
+    cholmod_l_start(&cc_);
+    cc_.print = 0;
+  }
+  ~CholmodCommon() { cholmod_l_finish(&cc_); }
+  CholmodCommon(const CholmodCommon&) = delete;
+  CholmodCommon& operator=(const CholmodCommon&) = delete;
+  cholmod_common* get() { return &cc_; }
+
+ private:
+  cholmod_common cc_;
+};
+
+/// A matrix entry in coordinate form (duplicates are summed).
+struct SparseEntry {
+  long long col, row;
+  double v;
+};
+
+/// Compressed columns of the coordinate entries (dim x dim), duplicates
+/// summed, zeros dropped, rows sorted within each column.
+void ToCompressedColumns(long long dim, const std::vector<SparseEntry>& ent,
+                         std::vector<SuiteSparse_long>& colp,
+                         std::vector<SuiteSparse_long>& rowi, std::vector<double>& val);
+
+/// Least-squares basic solution (SPQR) of the square system given by `ent`
+/// (dim x dim) and rhs, after equilibrating rows (inf norm) and columns
+/// (2-norm). False on failure or a non-finite solution.
+[[nodiscard]] bool SolveSquareQr(long long dim, const std::vector<SparseEntry>& ent,
+                                 const std::vector<double>& rhs, std::vector<double>& solution);
+
+/// Column -> pattern entries of a model's Jacobian.
+struct ColumnEntries {
+  explicit ColumnEntries(const NlpModel& model);
+  std::vector<int> start, entries;
+};
+
+/// Finite-difference Hessian of L = weight f - sum_i y_i g_i over the
+/// columns with fpos[j] >= 0 (fpos maps a column to its index in the
+/// result). Columns are coloured so that no nonlinear row with y_i != 0
+/// contains two columns of a colour; a nonlinear objective (weight != 0) is
+/// taken as dense (one colour per column).
+class FdHessian {
+ public:
+  FdHessian(const NlpModel& model, const ColumnEntries& columns);
+  /// Colours the columns in `free_cols` (fpos their positions, -1 for the
+  /// others); returns the number of colours (derivative evaluations).
+  int Colour(const std::vector<int>& free_cols, const std::vector<int>& fpos,
+             std::span<const double> y, double weight);
+  /// Appends (H + H^T)/2 at p (values and derivatives) to h, in fpos
+  /// indices (unsummed entries). False if an evaluation failed.
+  [[nodiscard]] bool Evaluate(const EvaluatedPoint& p, std::span<const double> y, double weight,
+                              std::vector<SparseEntry>& h) const;
+  [[nodiscard]] int colours() const { return num_colours_; }
+
+ private:
+  const NlpModel& model_;
+  const ColumnEntries& columns_;
+  std::vector<int> free_, fpos_, colour_;
+  std::vector<char> curved_row_;
+  bool dense_objective_ = false;
+  int num_colours_ = 0;
+};
+
+}  // namespace slp::internal
