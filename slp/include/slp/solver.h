@@ -147,8 +147,9 @@ struct TrustRegionOptions {
   bool second_order = true;
   /// Also use the second-order step when the problem has nonlinear rows.
   /// Off by default: on hs108 (nonconvex quadratic rows) it converged to a
-  /// worse KKT point (f = -0.675 against -0.866), and on the path problems
-  /// it was never accepted (5 random 100-segment paths: same iterations).
+  /// worse KKT point (f = -0.675 against -0.866); on the path example it
+  /// saved 4 of 48 iterations (same ET) at 8x the solve time, and on 5
+  /// random 100-segment paths no second-order step was accepted.
   bool second_order_nonlinear_rows = false;
 };
 
