@@ -37,17 +37,20 @@ inline RowGradient3 PaperMiddleGradient(double a, double b, double tau,
           -2.0 * four_l2 * tau * a * a * b * b};
 }
 
-// Scaled (30)/(38): (p/b^2 + q/a^2 - 2c/(ab)) / (4 L^2) - tau^2.
-inline double ScaledMiddle(double a, double b, double tau, double p, double q,
-                           double c, double inv_four_l2) {
-  return (p / (b * b) + q / (a * a) - 2.0 * c / (a * b)) * inv_four_l2 -
-         tau * tau;
+// Scaled (30)/(38) from the segment vectors u = d_{j+1} (time b) and
+// w = d_j (time a): |u/b - w/a|^2 / (4 L^2) - tau^2, i.e. the paper's
+// (p/b^2 + q/a^2 - 2c/(ab)) / (4 L^2) - tau^2, but with the velocity change
+// formed as a vector difference, so it keeps its digits at a nearly
+// collinear corner where the expanded form cancels (and can go negative).
+inline double VectorMiddle(double a, double b, double tau, const Eigen::Vector3d& u,
+                           const Eigen::Vector3d& w, double inv_four_l2) {
+  return (u / b - w / a).squaredNorm() * inv_four_l2 - tau * tau;
 }
-inline RowGradient3 ScaledMiddleGradient(double a, double b, double tau,
-                                         double p, double q, double c,
-                                         double inv_four_l2) {
-  return {(-2.0 * q / (a * a * a) + 2.0 * c / (a * a * b)) * inv_four_l2,
-          (-2.0 * p / (b * b * b) + 2.0 * c / (a * b * b)) * inv_four_l2,
+inline RowGradient3 VectorMiddleGradient(double a, double b, double tau,
+                                         const Eigen::Vector3d& u,
+                                         const Eigen::Vector3d& w, double inv_four_l2) {
+  const Eigen::Vector3d dv = u / b - w / a;
+  return {2.0 * dv.dot(w) / (a * a) * inv_four_l2, -2.0 * dv.dot(u) / (b * b) * inv_four_l2,
           -2.0 * tau};
 }
 
@@ -186,10 +189,8 @@ EvalStatus PathProblem::constraints(std::span<const double> x,
     g[row++] = ScaledEnd(t[0], tau[0], angle_[0], kalpha_);
     for (int j = 1; j < m_; ++j) {
       const double a = t[j - 1], b = t[j];
-      g[row++] = ScaledMiddle(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
-                              dot_c_[j], inv_four_ka2);
-      g[row++] = ScaledMiddle(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
-                              dot_r_[j], inv_four_kalpha2);
+      g[row++] = VectorMiddle(a, b, tau[j], step_[j], step_[j - 1], inv_four_ka2);
+      g[row++] = VectorMiddle(a, b, tau[j], turn_[j], turn_[j - 1], inv_four_kalpha2);
     }
     g[row++] = ScaledEnd(t[last], tau[m_], length_[last], ka_);
     g[row++] = ScaledEnd(t[last], tau[m_], angle_[last], kalpha_);
@@ -290,11 +291,9 @@ EvalStatus PathProblem::jacobian_values(std::span<const double> x,
     for (int j = 1; j < m_; ++j) {
       const double a = t[j - 1], b = t[j];
       const RowGradient3 lin =
-          ScaledMiddleGradient(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
-                               dot_c_[j], inv_four_ka2);
+          VectorMiddleGradient(a, b, tau[j], step_[j], step_[j - 1], inv_four_ka2);
       const RowGradient3 ang =
-          ScaledMiddleGradient(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
-                               dot_r_[j], inv_four_kalpha2);
+          VectorMiddleGradient(a, b, tau[j], turn_[j], turn_[j - 1], inv_four_kalpha2);
       for (const RowGradient3& d : {lin, ang}) {
         *v++ = d.da;
         *v++ = d.db;
@@ -336,10 +335,10 @@ void PathProblem::RatioJacobian(const double* t, const double* tau,
         s_value = kind == 0 ? ScaledEnd(t[seg], tau[j], length_[seg], ka_)
                             : ScaledEnd(t[seg], tau[j], angle_[seg], kalpha_);
       } else {
-        s_value = kind == 0 ? ScaledMiddle(t[j - 1], t[j], tau[j], length_sq_[j],
-                                           length_sq_[j - 1], dot_c_[j], inv_four_ka2)
-                            : ScaledMiddle(t[j - 1], t[j], tau[j], angle_sq_[j],
-                                           angle_sq_[j - 1], dot_r_[j], inv_four_kalpha2);
+        s_value = kind == 0 ? VectorMiddle(t[j - 1], t[j], tau[j], step_[j], step_[j - 1],
+                                           inv_four_ka2)
+                            : VectorMiddle(t[j - 1], t[j], tau[j], turn_[j], turn_[j - 1],
+                                           inv_four_kalpha2);
       }
       for (int e = 0; e < entries; ++e) values[pos + e] /= scale;
       values[pos + entries - 1] -= p * s_value / (scale * tau[j]);  // tau_j last
