@@ -58,6 +58,13 @@ void SolveContext::OfferBest(const EvaluatedPoint& p) {
   }
 }
 
+LpSolveOptions SolveContext::LpOptions() const {
+  LpSolveOptions o = options.lp;
+  const double left = options.termination.time_limit - Elapsed();
+  o.time_limit = std::max(1e-3, std::min(o.time_limit, left));
+  return o;
+}
+
 void SolveContext::CountLp(const LinearizedLp& lp) {
   result.lp_solves += lp.solves();
   result.lp_iterations += lp.total_iterations();

@@ -39,6 +39,9 @@ class SolveContext {
   [[nodiscard]] bool Record(IterationRecord record, const EvaluatedPoint& x);
   /// Remembers p if it is feasible and better than the best so far.
   void OfferBest(const EvaluatedPoint& p);
+  /// options.lp with its time limit cut to what is left of the solve's, so
+  /// a long LP cannot overrun termination.time_limit.
+  [[nodiscard]] LpSolveOptions LpOptions() const;
   /// Adds an LP's counters to the result.
   void CountLp(const LinearizedLp& lp);
 

@@ -179,9 +179,14 @@ Outcome RunMap(SolveContext& ctx, EvaluatedPoint& x) {
     rec.objective_after_reset = x.f;
     const int lp_iter_before = lp.total_iterations();
     if (!lp.SetBox(lo, hi)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
-    rec.lp_status = lp.Solve(o.lp);
+    rec.lp_status = lp.Solve(ctx.LpOptions());
     rec.lp_solves = 1;
     rec.lp_iterations = lp.total_iterations() - lp_iter_before;
+    if (rec.lp_status == LpStatus::kLimit && ctx.TimeUp()) {
+      outcome = {SolveStatus::kTimeLimit, "time limit reached inside an LP"};
+      (void)ctx.Record(rec, x);
+      break;
+    }
     if (rec.lp_status == LpStatus::kError || rec.lp_status == LpStatus::kLimit) {
       outcome = {SolveStatus::kLpFailure,
                  std::string("LP ") + ToString(rec.lp_status) + ": " + lp.last_error()};
@@ -243,7 +248,7 @@ Outcome RunDapa(SolveContext& ctx, EvaluatedPoint& x) {
       if (!lp.SetBox(model.x_lower(), model.x_upper())) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
       boxed = false;
     }
-    rec.lp_status = lp.Solve(o.lp);
+    rec.lp_status = lp.Solve(ctx.LpOptions());
     rec.lp_solves = 1;
     if (rec.lp_status == LpStatus::kUnbounded) {
       // The step-bound-free LP is unbounded (a nonlinear objective or a
@@ -255,10 +260,15 @@ Outcome RunDapa(SolveContext& ctx, EvaluatedPoint& x) {
       boxed = true;
       rec.note = "LP unbounded: solved in the fallback box";
       if (!lp.SetBox(lo, hi)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
-      rec.lp_status = lp.Solve(o.lp);
+      rec.lp_status = lp.Solve(ctx.LpOptions());
       rec.lp_solves = 2;
     }
     rec.lp_iterations = lp.total_iterations() - lp_iter_before;
+    if (rec.lp_status == LpStatus::kLimit && ctx.TimeUp()) {
+      outcome = {SolveStatus::kTimeLimit, "time limit reached inside an LP"};
+      (void)ctx.Record(rec, x);
+      break;
+    }
     if (rec.lp_status != LpStatus::kOptimal) {
       outcome = {SolveStatus::kLpFailure,
                  std::string("LP ") + ToString(rec.lp_status) + ": " + lp.last_error()};

@@ -78,7 +78,8 @@ void AdaptScales(const std::vector<double>& from, const std::vector<double>& to,
 // a slack basis with primal simplex before giving up.
 LpStatus SolveWithRetry(LinearizedLp& lp, const LpSolveOptions& options) {
   LpStatus status = lp.Solve(options);
-  if (status == LpStatus::kOptimal || status == LpStatus::kUnbounded) return status;
+  if (status == LpStatus::kOptimal || status == LpStatus::kUnbounded || status == LpStatus::kLimit)
+    return status;  // a limit is not numerical trouble: do not spend it twice
   LpSolveOptions cold = options;
   cold.warm_start = false;
   cold.algorithm = LpAlgorithm::kPrimal;
@@ -152,35 +153,42 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       outcome = {SolveStatus::kLpFailure, lp.last_error()};
       break;
     }
-    LpStatus status = SolveWithRetry(lp, o.lp);
+    LpStatus status = SolveWithRetry(lp, ctx.LpOptions());
     double lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : 0.0;
     // Steering: ask the LP to remove at least a fraction of the linearised
     // infeasibility that is removable inside this box.
     if (status == LpStatus::kOptimal && lin_inf > 0.0 && !phase1) {
       if (!lp.SetObjective(x.gradient, 0.0, 1.0)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
-      const LpStatus fs = lp.Solve(o.lp);
+      const LpStatus fs = lp.Solve(ctx.LpOptions());
       const double best_inf = fs == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
       const double needed = t.steering_fraction * (h - best_inf);
       while (h - lin_inf < needed && nu < t.max_penalty) {
         nu = std::min(nu * 10.0, t.max_penalty);
         if (!lp.SetObjective(x.gradient, weight, nu)) break;
-        status = SolveWithRetry(lp, o.lp);
+        status = SolveWithRetry(lp, ctx.LpOptions());
         if (status != LpStatus::kOptimal) break;
         lin_inf = lp.ElasticSum();
       }
       if (status == LpStatus::kOptimal && best_inf < lin_inf) {
         // Re-solve with the final nu so the primal values are the penalty LP's.
         if (!lp.SetObjective(x.gradient, weight, nu)) break;
-        status = SolveWithRetry(lp, o.lp);
+        status = SolveWithRetry(lp, ctx.LpOptions());
         lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
       } else if (status == LpStatus::kOptimal && fs == LpStatus::kOptimal) {
         if (!lp.SetObjective(x.gradient, weight, nu)) break;
-        status = SolveWithRetry(lp, o.lp);
+        status = SolveWithRetry(lp, ctx.LpOptions());
         lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
       }
     }
     rec.lp_status = status;
     rec.penalty = nu;
+    if (status == LpStatus::kLimit && ctx.TimeUp()) {
+      rec.lp_solves = lp.solves() - lp_before;
+      (void)ctx.Record(rec, x);
+      ++ctx.next_iteration;
+      outcome = {SolveStatus::kTimeLimit, "time limit reached inside an LP"};
+      break;
+    }
     if (status != LpStatus::kOptimal) {
       rec.lp_solves = lp.solves() - lp_before;
       rec.lp_iterations = lp.total_iterations() - it_before;
@@ -266,7 +274,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       // the trial point, so the LP sees the curvature the step ran into.
       EvaluatedPoint shifted = trial;
       shifted.jacobian = x.jacobian;
-      if (lp.Relinearize(shifted) && lp.Solve(o.lp) == LpStatus::kOptimal) {
+      if (lp.Relinearize(shifted) && lp.Solve(ctx.LpOptions()) == LpStatus::kOptimal) {
         EvaluatedPoint corrected;
         corrected.x.assign(lp.x().begin(), lp.x().end());
         if (model.EvaluateValues(corrected)) {
