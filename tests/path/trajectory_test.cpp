@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -518,6 +519,178 @@ TEST(TrajectorySchedule, BadSchedulesThrow) {
   EXPECT_THROW((void)tr.Sample(std::nan("")), std::invalid_argument);
   EXPECT_THROW((void)tr.Sample(1e-12), std::invalid_argument);  // Too many.
   EXPECT_THROW((void)tr.Evaluate(std::nan("")), std::invalid_argument);
+}
+
+// The same schedule slowed down by `scale`: the hand goes through the same
+// orientations, each at scale times the time.
+Schedule Scaled(const Schedule& sc, double scale) {
+  Schedule out = sc;
+  for (double& T : out.segment_times) T *= scale;
+  for (double& tau : out.blend_half_times) tau *= scale;
+  return out;
+}
+
+TEST(TrajectoryRotation, CostAndAccuracyDoNotDependOnTheTimeScale) {
+  // Issue 4 of docs/reliability.md: blends were integrated in steps of at
+  // most 2 ms, so ET = 3.3e8 s took hours. The orientation path does not
+  // depend on the time scale; neither may the work or the answer.
+  const PathSpec spec = PaperExample();
+  const Schedule base = MakeSchedule({3.784, 3.385, 2.924, 3.363, 3.363},
+                                     {0.940, 0.846, 0.731, 0.731, 0.841, 0.785});
+  const Trajectory ref(spec, base);
+  const Quaterniond rk4 = ReferenceOrientation(spec, base, ref.breakpoints(),
+                                               ref.duration(), Quaterniond::Identity());
+  for (const double scale : {1e-6, 1e-3, 1e3, 1e8, 1e12}) {
+    const Schedule sc = Scaled(base, scale);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Trajectory tr(spec, sc);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(seconds, 1.0) << "scale " << scale;  // Old code at 1e8: hours.
+    EXPECT_LT(AngleBetween(tr.Evaluate(tr.duration()).orientation, rk4), 1e-12)
+        << "scale " << scale;
+    // Inside the non-commuting blend 1, at the same relative time.
+    const double tm = ref.corner_time(1) + 0.3;
+    EXPECT_LT(AngleBetween(tr.Evaluate(tm * scale).orientation,
+                           ref.Evaluate(tm).orientation),
+              1e-12)
+        << "scale " << scale;
+    // Sampling at a step proportional to ET is as cheap, and CheckLimits
+    // (which samples, too) gives the same orientation figures.
+    const auto samples = tr.Sample(tr.duration() / 400);
+    EXPECT_LT(AngleBetween(samples.back().orientation, rk4), 1e-12) << "scale " << scale;
+    const LimitReport rep = CheckLimits(spec, sc, tr.duration() / 400);
+    const LimitReport rep1 = CheckLimits(spec, base, ref.duration() / 400);
+    EXPECT_NEAR(rep.final_orientation_error_rad, rep1.final_orientation_error_rad, 1e-12);
+    EXPECT_NEAR(rep.max_angular_velocity * scale, rep1.max_angular_velocity, 1e-12);
+  }
+}
+
+TEST(TrajectorySampling, TooManySamplesIsAClearErrorWithTheSmallestStep) {
+  const PathSpec spec = PaperExample();
+  const Trajectory tr(spec, Scaled(MakeSchedule({8, 8, 8, 8, 8}, {1, 1, 1, 1, 1, 1}), 1e8));
+  try {
+    (void)tr.Sample(0.01);  // 4.2e11 samples.
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("more than 50000000"), std::string::npos) << what;
+    EXPECT_NE(what.find("use dt >= "), std::string::npos) << what;
+    // The step it suggests does fit.
+    const double dt = std::stod(what.substr(what.find("use dt >= ") + 10));
+    EXPECT_NO_THROW((void)CheckLimits(spec, Scaled(MakeSchedule({8, 8, 8, 8, 8},
+                                                                {1, 1, 1, 1, 1, 1}), 1e8),
+                                      dt * 100));
+    EXPECT_GT(dt, tr.duration() / 5e7 * 0.999);
+    EXPECT_LT(dt, tr.duration() / 5e7 * 1.001);
+  }
+}
+
+TEST(TrajectorySchedule, AbsurdRotationsThrowInsteadOfRunningForHours) {
+  // 1e7 rad in one segment, then a different axis: ~1e10 sub-steps.
+  PathSpec spec = Corner();
+  spec.angles = {1e7, 1e7};
+  try {
+    const Trajectory tr(spec, MakeSchedule({2, 2}, {1, 1, 1}));
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sub-steps"), std::string::npos) << e.what();
+  }
+  // About one axis the rotations commute: exact, no sub-steps, accepted.
+  spec.axes = {Vector3d::UnitZ(), Vector3d::UnitZ()};
+  EXPECT_NO_THROW(Trajectory(spec, MakeSchedule({2, 2}, {1, 1, 1})));
+}
+
+// Straight line along x through p^1 = (50, 0, 0), T = 1.25, 1.25: the same
+// velocity (40, 0, 0) on both segments; both rotate about z at 0.4 rad/s.
+PathSpec Collinear() {
+  PathSpec s;
+  s.name = "collinear";
+  s.positions = {Vector3d(0, 0, 0), Vector3d(50, 0, 0), Vector3d(100, 0, 0)};
+  s.axes = {Vector3d::UnitZ(), Vector3d::UnitZ()};
+  s.angles = {0.5, 0.5};
+  s.limits = {40.0, 20.0, 1.0, 1.0};
+  return s;
+}
+
+TEST(TrajectorySchedule, ZeroBlendWhereNothingChangesIsAnInstant) {
+  // Issue 5 of docs/reliability.md: tau_1 = 0 needs no acceleration here.
+  const PathSpec spec = Collinear();
+  const Schedule sc = MakeSchedule({1.25, 1.25}, {1.0, 0.0, 1.0});
+  const Trajectory tr(spec, sc);
+  EXPECT_EQ(tr.corner_time(1), 2.25);
+  for (const double t : {2.25 - 1e-9, 2.25, 2.25 + 1e-9}) {
+    const TrajectorySample s = tr.Evaluate(t);
+    EXPECT_NEAR(s.position.x(), 50.0 + 40.0 * (t - 2.25), 1e-12) << t;
+    EXPECT_EQ(s.linear_velocity, Vector3d(40, 0, 0)) << t;
+    EXPECT_EQ(s.linear_acceleration, Vector3d::Zero()) << t;
+    EXPECT_NEAR((s.angular_velocity - Vector3d(0, 0, 0.4)).norm(), 0.0, 1e-15) << t;
+    EXPECT_EQ(s.angular_acceleration, Vector3d::Zero()) << t;
+    EXPECT_NEAR(tr.Position(t).x(), s.position.x(), 1e-12) << t;
+  }
+  for (const TrajectorySample& s : tr.Sample(0.01)) {
+    EXPECT_TRUE(s.position.allFinite() && s.linear_velocity.allFinite() &&
+                s.linear_acceleration.allFinite() && s.orientation.coeffs().allFinite())
+        << s.t;
+  }
+  const LimitReport rep = CheckLimits(spec, sc, 0.01);
+  EXPECT_NEAR(rep.max_linear_velocity_ratio, 1.0, 1e-12);
+  EXPECT_NEAR(rep.max_linear_acceleration_ratio, 1.0, 1e-12);  // Blends 0, 2.
+  EXPECT_NEAR(rep.max_angular_acceleration, 0.4 / 2.0, 1e-12);
+  EXPECT_EQ(rep.corner_deviation[1], 0.0);
+  EXPECT_NEAR(rep.corner_deviation_measured[1], 0.0, 1e-12);
+  EXPECT_LT(rep.final_orientation_error_rad, 1e-14);  // One axis: exact.
+  EXPECT_LT(rep.final_position_error, 1e-12);
+  EXPECT_TRUE(rep.within(1e-12));
+
+  // Equal to 1e-12 relative is equal.
+  PathSpec nearly = spec;
+  nearly.positions[2].x() = 100.0 + 50.0 * 1e-13;
+  EXPECT_NO_THROW(Trajectory(nearly, sc));
+
+  // A zero-length last segment: v^m = v^{m+1} = 0, so tau_m = 0 too.
+  PathSpec stop = spec;
+  stop.positions[2] = stop.positions[1];
+  stop.angles[1] = 0.0;
+  const Schedule sc_stop = MakeSchedule({2.5, 1.0}, {1.0, 1.0, 0.0});
+  const Trajectory tr_stop(stop, sc_stop);
+  EXPECT_EQ(tr_stop.duration(), 4.5);
+  const TrajectorySample end = tr_stop.Evaluate(tr_stop.duration());
+  EXPECT_EQ(end.position, stop.positions[2]);
+  EXPECT_EQ(end.linear_velocity, Vector3d::Zero());
+  EXPECT_EQ(end.linear_acceleration, Vector3d::Zero());
+  // 0 -> 20 and 20 -> 0 over 2 s each.
+  EXPECT_NEAR(CheckLimits(stop, sc_stop, 0.01).max_linear_acceleration_ratio, 0.5, 1e-12);
+}
+
+TEST(TrajectorySchedule, ZeroBlendWhereSomethingChangesStillThrows) {
+  auto expect_tau_throw = [](const PathSpec& spec, const Schedule& sc, const std::string& needle) {
+    try {
+      const Trajectory tr(spec, sc);
+      ADD_FAILURE() << "no throw, expected: " << needle;
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(needle + " = 0 must be finite and > 0"), std::string::npos) << what;
+      EXPECT_NE(what.find("do not change at corner"), std::string::npos) << what;
+    }
+  };
+  const PathSpec spec = Collinear();
+  // Speed changes (T differ): 40 -> 25.
+  expect_tau_throw(spec, MakeSchedule({1.25, 2.0}, {1.0, 0.0, 1.0}), "tau_1");
+  // Same velocity, angular velocity changes.
+  PathSpec turn = spec;
+  turn.angles[1] = 0.6;
+  expect_tau_throw(turn, MakeSchedule({1.25, 1.25}, {1.0, 0.0, 1.0}), "tau_1");
+  PathSpec axis = spec;
+  axis.axes[1] = Vector3d::UnitY();
+  expect_tau_throw(axis, MakeSchedule({1.25, 1.25}, {1.0, 0.0, 1.0}), "tau_1");
+  // 1e-9 relative is a change.
+  PathSpec slightly = spec;
+  slightly.positions[2].x() = 100.0 + 50.0 * 1e-9;
+  expect_tau_throw(slightly, MakeSchedule({1.25, 1.25}, {1.0, 0.0, 1.0}), "tau_1");
+  // The end corners start from / stop at rest.
+  expect_tau_throw(spec, MakeSchedule({1.25, 1.25}, {0.0, 0.5, 0.5}), "tau_0");
+  expect_tau_throw(spec, MakeSchedule({1.25, 1.25}, {0.5, 0.5, 0.0}), "tau_2");
 }
 
 TEST(TrajectorySampling, ManySegmentsEvaluateMatchesSample) {

@@ -25,11 +25,21 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // rejected for a rounding error.
 constexpr double kOverlapSlack = 1e-12;
 
-// Magnus sub-step limits over blends: at most kMaxStep seconds and
-// kMaxStepAngle radians of rotation per sub-step. See the accuracy test in
-// tests/path/trajectory_test.cpp for the measured error.
-constexpr double kMaxStep = 2e-3;
-constexpr double kMaxStepAngle = 2e-3;
+// Magnus sub-steps over blends. The error of a 4th-order Magnus step is a
+// function of two angles only: what the hand turns in the step, |omega| h,
+// and how far omega itself moves, |alpha| h^2 <= |omega^{j+1} - omega^j| h
+// (h <= 2 tau_j). Both are kept below kMaxStepAngle radians, so the cost
+// depends on what a blend turns, not on its length in seconds. See the
+// accuracy tests in tests/path/trajectory_test.cpp for the measured error.
+constexpr double kMaxStepAngle = 1e-3;
+// Upper bound on the sub-steps of all blends together (a few seconds to tens
+// of seconds of work); beyond it the constructor throws instead of running
+// for hours. Also keeps every step count far inside a long.
+constexpr double kMaxSubSteps = 1e9;
+
+// tau_j = 0 is an instantaneous blend: allowed where velocity and angular
+// velocity do not change at corner j, to this relative tolerance.
+constexpr double kInstantTolerance = 1e-12;
 
 // Gauss-Legendre nodes on [0, 1] for the 4th-order Magnus step.
 const double kGauss1 = 0.5 - std::sqrt(3.0) / 6.0;
@@ -122,9 +132,11 @@ void ValidateSchedule(const Schedule& s, int m) {
       Fail("T_" + std::to_string(i + 1) + " = " + Fmt(T) +
            " must be finite and > 0");
   }
+  // tau_j = 0 passes here; the constructor accepts it only where nothing
+  // changes at corner j (ZeroBlendError).
   for (int j = 0; j <= m; ++j) {
     const double tau = s.blend_half_times[j];
-    if (!std::isfinite(tau) || !(tau > 0.0))
+    if (!std::isfinite(tau) || !(tau >= 0.0))
       Fail("tau_" + std::to_string(j) + " = " + Fmt(tau) +
            " must be finite and > 0");
   }
@@ -137,6 +149,24 @@ void ValidateSchedule(const Schedule& s, int m) {
            std::to_string(i) + " = " + Fmt(sum) + " > T_" +
            std::to_string(i) + " = " + Fmt(T));
   }
+}
+
+// |b - a| <= kInstantTolerance max(|a|, |b|): exactly equal when both are 0.
+bool Unchanged(const Vector3d& a, const Vector3d& b) {
+  return (b - a).norm() <= kInstantTolerance * std::max(a.norm(), b.norm());
+}
+
+// omega keeps one direction over a blend from w0 to w0 + dw: the rotations
+// commute and the orientation has a closed form (no sub-steps).
+bool KeepsDirection(const Vector3d& w0, const Vector3d& dw) {
+  return dw.isZero(0.0) || w0.cross(dw).isZero(0.0);
+}
+
+// Magnus sub-steps for `span` seconds of blend j, whose angular velocity
+// goes linearly from w0 to w1 over 2 tau_j >= span (see kMaxStepAngle).
+double MagnusSteps(const Vector3d& w0, const Vector3d& w1, double span) {
+  const double rate = std::max({w0.norm(), w1.norm(), (w1 - w0).norm()});
+  return std::max(1.0, std::ceil(rate * span / kMaxStepAngle));
 }
 
 }  // namespace
@@ -161,6 +191,16 @@ Trajectory::Trajectory(const PathSpec& spec, const Schedule& schedule) {
     const double T = schedule.segment_times[i - 1];
     v_[i] = (p_[i] - p_[i - 1]) / T;
     w_[i] = AngularVelocity(spec, i - 1, T);
+  }
+  for (int j = 0; j <= m; ++j) {
+    if (tau_[j] == 0.0) {
+      tau_[j] = 0.0;  // Not -0.
+      if (!Unchanged(v_[j], v_[j + 1]) || !Unchanged(w_[j], w_[j + 1]))
+        Fail("tau_" + std::to_string(j) +
+             " = 0 must be finite and > 0 (0 is allowed only where the "
+             "velocity and angular velocity do not change at corner " +
+             std::to_string(j) + ")");
+    }
   }
 
   corner_time_.resize(m + 1);
@@ -196,6 +236,17 @@ Trajectory::Trajectory(const PathSpec& spec, const Schedule& schedule) {
     }
   }
 
+  // Bound the orientation work before doing it.
+  double steps = 0.0;
+  for (int j = 0; j <= m; ++j) {
+    if (tau_[j] > 0.0 && !KeepsDirection(w_[j], w_[j + 1] - w_[j]))
+      steps += MagnusSteps(w_[j], w_[j + 1], 2.0 * tau_[j]);
+  }
+  if (!(steps <= kMaxSubSteps))
+    Fail("the blends turn the hand too far to integrate: " + Fmt(steps) +
+         " orientation sub-steps of " + Fmt(kMaxStepAngle) +
+         " rad needed, more than " + Fmt(kMaxSubSteps));
+
   q_start_.resize(2 * m + 2);
   q_start_[0] = target_[0];
   for (int k = 0; k <= 2 * m; ++k)
@@ -222,7 +273,7 @@ Quaterniond Trajectory::Rotate(int k, double t_from, double t,
   const int j = k / 2;
   const Vector3d& w0 = w_[j];
   const Vector3d dw = w_[j + 1] - w0;
-  if (dw.isZero(0.0) || w0.cross(dw).isZero(0.0)) {
+  if (KeepsDirection(w0, dw)) {
     // omega keeps one direction: the rotations commute, so the exact answer
     // is exp of the integral of omega.
     const double blend_start = corner_time_[j] - tau_[j];
@@ -239,11 +290,8 @@ Quaterniond Trajectory::Rotate(int k, double t_from, double t,
   // a rotation by construction.
   const Vector3d alpha = dw / (2.0 * tau_[j]);
   const double blend_start = corner_time_[j] - tau_[j];
-  const double w_max = std::max(w0.norm(), w_[j + 1].norm());
-  const double steps_time = span / kMaxStep;
-  const double steps_angle = w_max * span / kMaxStepAngle;
-  const auto n = static_cast<long>(
-      std::max(1.0, std::ceil(std::max(steps_time, steps_angle))));
+  // At most the count for the whole blend, which the constructor bounded.
+  const auto n = static_cast<long>(MagnusSteps(w0, w_[j + 1], span));
   const double h = span / static_cast<double>(n);
   const double s0 = t_from - blend_start;
   Quaterniond out = q;
@@ -268,6 +316,7 @@ Eigen::Vector3d Trajectory::Position(double t) const {
   if (k % 2 == 0) {
     const int j = k / 2;
     const double c = corner_time_[j];
+    if (tau_[j] == 0.0) return p_[j] + v_[j + 1] * (t - c);  // Instant blend.
     const double s = t - c + tau_[j];
     return p_[j] + v_[j] * (t - c) + (v_[j + 1] - v_[j]) * (s * s / (4.0 * tau_[j]));
   }
@@ -284,14 +333,22 @@ TrajectorySample Trajectory::EvaluateInPiece(int k, double t, double t_from,
     const int j = k / 2;
     const double c = corner_time_[j];
     const double tau = tau_[j];
-    const double s = t - c + tau;
-    const Vector3d dv = v_[j + 1] - v_[j];
-    const Vector3d dw = w_[j + 1] - w_[j];
-    out.position = p_[j] + v_[j] * (t - c) + dv * (s * s / (4.0 * tau));
-    out.linear_velocity = v_[j] + dv * (s / (2.0 * tau));
-    out.linear_acceleration = dv / (2.0 * tau);
-    out.angular_velocity = w_[j] + dw * (s / (2.0 * tau));
-    out.angular_acceleration = dw / (2.0 * tau);
+    if (tau == 0.0) {
+      // Instant blend (only where nothing changes at the corner): the
+      // values after it, no acceleration.
+      out.position = p_[j] + v_[j + 1] * (t - c);
+      out.linear_velocity = v_[j + 1];
+      out.angular_velocity = w_[j + 1];
+    } else {
+      const double s = t - c + tau;
+      const Vector3d dv = v_[j + 1] - v_[j];
+      const Vector3d dw = w_[j + 1] - w_[j];
+      out.position = p_[j] + v_[j] * (t - c) + dv * (s * s / (4.0 * tau));
+      out.linear_velocity = v_[j] + dv * (s / (2.0 * tau));
+      out.linear_acceleration = dv / (2.0 * tau);
+      out.angular_velocity = w_[j] + dw * (s / (2.0 * tau));
+      out.angular_acceleration = dw / (2.0 * tau);
+    }
   } else {
     // Constant stretch of segment i: on the straight line through p^{i-1}.
     const int i = (k + 1) / 2;
@@ -326,10 +383,17 @@ std::vector<TrajectorySample> Trajectory::Sample(double dt) const {
   if (!std::isfinite(dt) || !(dt > 0.0))
     Fail("sample step dt = " + Fmt(dt) + " must be finite and > 0");
   const double grid_count = std::floor(duration_ / dt) + 1.0;
-  if (grid_count + static_cast<double>(breaks_.size()) >
-      static_cast<double>(kMaxSamples))
-    Fail("sample step dt = " + Fmt(dt) + " gives more than " +
-         std::to_string(kMaxSamples) + " samples");
+  const auto n_breaks = static_cast<double>(breaks_.size());
+  const auto max_samples = static_cast<double>(kMaxSamples);
+  if (n_breaks + 1.0 >= max_samples)
+    Fail("the path has " + std::to_string(breaks_.size()) +
+         " breakpoints, too many to sample (limit " +
+         std::to_string(kMaxSamples) + " samples)");
+  if (grid_count + n_breaks > max_samples)
+    Fail("sample step dt = " + Fmt(dt) + " over ET = " + Fmt(duration_) +
+         " s gives " + Fmt(grid_count) + " samples, more than " +
+         std::to_string(kMaxSamples) + "; use dt >= " +
+         Fmt(duration_ / (max_samples - n_breaks - 1.0)));
 
   // Merge the grid k dt with the breakpoints; a grid time within eps of a
   // breakpoint would only duplicate it.
@@ -484,8 +548,11 @@ LimitReport CheckLimits(const PathSpec& spec, const Schedule& schedule,
     vel.Add(v[j + 1].norm(), end);
     ang_vel.Add(w[j].norm(), start);
     ang_vel.Add(w[j + 1].norm(), end);
-    acc.Add((v[j + 1] - v[j]).norm() / (2.0 * tau[j]), start);
-    ang_acc.Add((w[j + 1] - w[j]).norm() / (2.0 * tau[j]), start);
+    // tau_j = 0 only where nothing changes (the constructor checked it).
+    acc.Add(tau[j] > 0.0 ? (v[j + 1] - v[j]).norm() / (2.0 * tau[j]) : 0.0,
+            start);
+    ang_acc.Add(tau[j] > 0.0 ? (w[j + 1] - w[j]).norm() / (2.0 * tau[j]) : 0.0,
+                start);
 
     report.corner_deviation[j] = (v[j + 1] - v[j]).norm() * tau[j] / 4.0;
     report.corner_orientation_deviation[j] =

@@ -14,9 +14,11 @@
 // orientation obeys dOmega/dt = Omega [omega]_x. Where omega is constant the
 // rotation is exact; over a blend omega turns linearly between two axes, the
 // rotations do not commute and there is no closed form, so the blend is
-// integrated with a 4th-order Magnus scheme on small sub-steps (unit
-// quaternions; measured against a long-double RK4 reference on the paper's
-// example: ~4e-15 rad). The paper's model assumes the hand still
+// integrated with a 4th-order Magnus scheme on sub-steps that each turn the
+// hand, and omega, by at most 1e-3 rad (so the cost depends on the angles a
+// blend turns, not on its length in seconds; unit quaternions; measured
+// against a long-double RK4 reference on the paper's example: see
+// tests/path/trajectory_test.cpp). The paper's model assumes the hand still
 // lands on the final orientation; the report says how far it actually lands.
 //
 // Units are the PathSpec's internal ones (angles in radians); only the CSV
@@ -55,7 +57,11 @@ class Trajectory {
   /// Throws std::invalid_argument (one line naming the problem) when the
   /// schedule does not fit the spec: wrong sizes, non-finite or non-positive
   /// times, or overlapping blends (tau_{i-1} + tau_i > T_i). A zero-length
-  /// constant stretch (equality) is allowed.
+  /// constant stretch (equality) is allowed, and so is tau_j = 0 where the
+  /// velocity and the angular velocity do not change at corner j (equal to
+  /// 1e-12 relative): an instantaneous blend without acceleration. Also
+  /// throws when the blends turn so far that integrating the orientation
+  /// would take more than 1e9 sub-steps.
   Trajectory(const PathSpec& spec, const Schedule& schedule);
 
   [[nodiscard]] int num_segments() const { return m_; }
@@ -95,7 +101,7 @@ class Trajectory {
   /// dropped in favour of the breakpoint). Orientation is carried forward
   /// from sample to sample, so the cost is O(samples + blend sub-steps).
   /// Throws std::invalid_argument for dt <= 0, non-finite dt, or more than
-  /// 50 million samples.
+  /// 50 million samples (the message gives the smallest dt that fits).
   [[nodiscard]] std::vector<TrajectorySample> Sample(double dt) const;
 
  private:
