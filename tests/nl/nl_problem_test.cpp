@@ -308,6 +308,83 @@ TEST(NlProblem, GarbageAndEmptyFilesAreExceptions) {
   ExpectNlError(WriteFile("bad", "bad_body.nl", body), "corrupt");
 }
 
+// Issue 6 of docs/reliability.md: ASL's read_line ends a line at a run of
+// '\r' (with or without '\n' after it) and keeps 79 characters of it, so a
+// header that looked fine line by line to getline made jac0dim exit().
+// Both fuzzed files (fuzz/crashers/nl) have a bare '\r' inside line 5 / 7.
+TEST(NlProblem, HeaderLinesAreSplitAsAslSplitsThem) {
+  const std::string crashers = std::string(SLP_SOURCE_DIR) + "/fuzz/crashers/nl/";
+  ExpectNlError(crashers + "asl-jac0dim-exit.nl", "header line 8");
+  ExpectNlError(crashers + "asl-jac0dim-exit-2.nl", "header line 6");
+  // A bad number in the body: fg_read's ascanf_ASL called mainexit_ASL.
+  ExpectNlError(crashers + "asl-fgread-exit.nl", "error reading line 26");
+
+  const std::string log = kLogNl;
+  auto with_line_ends = [&](const std::string& end) {
+    std::string out;
+    for (char ch : log) {
+      if (ch == '\n') out += end; else out += ch;
+    }
+    return out;
+  };
+  // CRLF, CR CR LF and bare CR all end a line for ASL: the model reads.
+  for (const char* end : {"\r\n", "\r\r\n", "\r"}) {
+    NlProblem p(WriteFile("lines", "crlf.nl", with_line_ends(end)));
+    EXPECT_EQ(p.num_variables(), 1);
+  }
+  // A bare CR before the comment of line 2 makes the comment line 3.
+  std::string split = log;
+  split.replace(split.find("\n 0 1\n"), 1, "\r# comment\n");
+  ExpectNlError(WriteFile("lines", "split.nl", split), "header line 3");
+  // Numbers past column 79 are cut off by ASL.
+  std::string wide = log;
+  wide.replace(wide.find(" 1 0 1 0 0\n"), 0, std::string(75, ' '));
+  ExpectNlError(WriteFile("lines", "wide.nl", wide), "header line 2");
+  // ...but a long comment after them is fine.
+  std::string comment = log;
+  comment.replace(comment.find(" 1 0 1 0 0\n") + 10, 0, "\t#" + std::string(200, 'c'));
+  EXPECT_EQ(NlProblem(WriteFile("lines", "comment.nl", comment)).num_variables(), 1);
+  // A header that ends in a bare CR at the end of the file.
+  std::string cut = log.substr(0, log.find("O0 0"));
+  cut.back() = '\r';
+  ExpectNlError(WriteFile("lines", "cut.nl", cut), "");
+}
+
+// Random edits of the header with the characters that ASL's line reader
+// and scanf treat specially: NlError or a model, never exit().
+TEST(NlProblem, RandomHeaderCorruptionNeverExits) {
+  std::mt19937 rng(17);
+  const std::string alphabet = std::string("0123456789-+ \t\r\n\v\f\x01#.eD") + '\0';
+  int errors = 0;
+  for (const char* stem : {"hs022", "rosenbr", "hs116"}) {
+    const std::string data = ReadAll(NlDir() + "/" + stem + ".nl");
+    std::size_t header_end = 0;
+    for (int line = 0; line < 10; ++line) header_end = data.find('\n', header_end) + 1;
+    for (int trial = 0; trial < 300; ++trial) {
+      std::string copy = data;
+      const int edits = 1 + static_cast<int>(rng() % 4);
+      for (int e = 0; e < edits; ++e) {
+        const std::size_t at = rng() % header_end;
+        const char ch = alphabet[rng() % alphabet.size()];
+        switch (rng() % 3) {
+          case 0: copy[at] = ch; break;
+          case 1: copy.insert(copy.begin() + static_cast<long>(at), ch); break;
+          default: copy.erase(at, 1); break;
+        }
+      }
+      const std::string path = WriteFile("header", std::string(stem) + ".nl", copy);
+      try {
+        NlProblem p(path);
+        std::vector<double> x(p.num_variables());
+        (void)p.start_point(x);
+      } catch (const NlError&) {
+        ++errors;
+      }
+    }
+  }
+  EXPECT_GT(errors, 200);
+}
+
 // Every truncation of several files either raises NlError or (when cut at
 // a segment boundary after the required data, e.g. before an optional
 // segment) loads a usable model; the process never exits.

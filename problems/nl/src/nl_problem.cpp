@@ -48,11 +48,22 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 
 // ---------------------------------------------------------------------------
 // Header check. jac0dim() calls exit(1) on a malformed header (badints,
-// unknown format, bad sizes), so the ten header lines are checked here with
-// the same scanf formats before ASL reads anything. The sizes are also
-// checked against the file length so a corrupt count cannot make ASL
-// attempt a huge allocation (which would also exit).
+// unknown format, bad sizes) without looking at err_jmp, so the ten header
+// lines are checked here first, split into lines the way ASL's read_line
+// does and parsed with ASL's own Sscanf and the same formats (glibc's sscanf
+// differs: ASL skips control characters as blanks, its %D takes no '+'). The
+// sizes are also checked against the file length so a corrupt count cannot
+// make ASL attempt a huge allocation (which would also exit). As a last
+// resort, mainexit_ASL is overridden below to jump back instead of exiting
+// while jac0dim runs.
 // ---------------------------------------------------------------------------
+
+// ASL's scanf (libamplsolver exports it; no header declares it).
+extern "C" int Sscanf(char* s, const char* fmt, ...);
+
+// read_line_ASL keeps at most this many characters of a line.
+constexpr std::size_t kAslLineChars = 79;
+
 struct Header {
   int n_var = 0, n_con = 0, n_obj = 0, n_ranges = 0, n_eqn = 0, n_lcon = 0;
   int nlc = 0, nlo = 0, n_cc = 0, nlcc = 0, ndcc = 0, nzlb = 0;
@@ -80,15 +91,32 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
   Header h;
   std::string line;
   int line_no = 0;
-  auto next = [&]() -> const char* {
+  // As read_line_ASL: a line ends at '\n' or at a run of '\r' (taking one
+  // '\n' after it, if any); only its first kAslLineChars characters are
+  // kept; the end of the file inside a line is an error.
+  auto next = [&]() -> char* {
     ++line_no;
-    // A line without its newline is also an end inside the header (ASL's
-    // reader would stop there).
-    if (!std::getline(in, line) || in.eof()) {
-      HeaderError(path, line_no, "file ends inside the 10-line header");
+    line.clear();
+    constexpr auto kEof = std::ifstream::traits_type::eof();
+    for (;;) {
+      const auto c = in.get();
+      if (c == kEof) {
+        HeaderError(path, line_no, "file ends inside the 10-line header");
+      }
+      if (c == '\n') break;
+      if (c == '\r') {
+        auto d = in.get();
+        while (d == '\r') d = in.get();
+        if (d == kEof) {
+          in.clear();  // The next line then sees the end again.
+        } else if (d != '\n') {
+          in.unget();
+        }
+        break;
+      }
+      if (line.size() < kAslLineChars) line.push_back(static_cast<char>(c));
     }
-    while (!line.empty() && (line.back() == '\r')) line.pop_back();
-    return line.c_str();
+    return line.data();
   };
   auto need = [&](int got, int wanted) {
     if (got < wanted) {
@@ -98,7 +126,7 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
     }
   };
 
-  const char* s = next();
+  char* s = next();
   if (std::strchr("gGbBhHzZ", s[0]) == nullptr || s[0] == '\0') {
     HeaderError(path, 1,
                 "must start with 'g' (text) or 'b' (binary), found " +
@@ -114,19 +142,19 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
     }
   }
   s = next();
-  need(std::sscanf(s, " %d %d %d %d %d %d", &h.n_var, &h.n_con, &h.n_obj,
+  need(Sscanf(s, " %d %d %d %d %d %d", &h.n_var, &h.n_con, &h.n_obj,
                    &h.n_ranges, &h.n_eqn, &h.n_lcon),
        3);
   s = next();
-  need(std::sscanf(s, " %d %d %d %d %d %d", &h.nlc, &h.nlo, &h.n_cc, &h.nlcc,
+  need(Sscanf(s, " %d %d %d %d %d %d", &h.nlc, &h.nlo, &h.n_cc, &h.nlcc,
                    &h.ndcc, &h.nzlb),
        2);
   s = next();
-  need(std::sscanf(s, " %d %d", &h.nlnc, &h.lnc), 2);
+  need(Sscanf(s, " %d %d", &h.nlnc, &h.lnc), 2);
   s = next();
-  need(std::sscanf(s, " %d %d %d", &h.nlvc, &h.nlvo, &h.nlvb), 2);
+  need(Sscanf(s, " %d %d %d", &h.nlvc, &h.nlvo, &h.nlvb), 2);
   s = next();
-  int k = std::sscanf(s, " %d %d %d %d", &h.nwv, &h.nfunc, &h.arith, &h.flags);
+  int k = Sscanf(s, " %d %d %d %d", &h.nwv, &h.nfunc, &h.arith, &h.flags);
   need(k, 2);
   if (k >= 3 && h.arith != 0 && h.arith != Arith_Kind_ASL &&
       h.arith + Arith_Kind_ASL != 3) {
@@ -135,18 +163,25 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
   }
   s = next();
   if (h.nlvb < 0) {
-    need(std::sscanf(s, " %d %d", &h.nbv, &h.niv), 2);
+    need(Sscanf(s, " %d %d", &h.nbv, &h.niv), 2);
   } else {
-    need(std::sscanf(s, " %d %d %d %d %d", &h.nbv, &h.niv, &h.nlvbi, &h.nlvci,
+    need(Sscanf(s, " %d %d %d %d %d", &h.nbv, &h.niv, &h.nlvbi, &h.nlvci,
                      &h.nlvoi),
          5);
   }
   s = next();
-  need(std::sscanf(s, " %ld %ld", &h.nzc, &h.nzo), 2);
+  {
+    // ASL's %D reads a size_t; a negative count wraps to a huge one, which
+    // the conversion below turns back into a negative long (rejected).
+    std::size_t nzc = 0, nzo = 0;
+    need(Sscanf(s, " %D %D", &nzc, &nzo), 2);
+    h.nzc = static_cast<long>(nzc);
+    h.nzo = static_cast<long>(nzo);
+  }
   s = next();
-  need(std::sscanf(s, " %d %d", &h.maxrow, &h.maxcol), 2);
+  need(Sscanf(s, " %d %d", &h.maxrow, &h.maxcol), 2);
   s = next();
-  need(std::sscanf(s, " %d %d %d %d %d", &h.comb, &h.comc, &h.como, &h.comc1,
+  need(Sscanf(s, " %d %d %d %d %d", &h.comb, &h.comc, &h.como, &h.comc1,
                    &h.como1),
        5);
 
@@ -205,8 +240,28 @@ std::string StemOf(const std::string& stub) {
   return fs::path(stub).filename().string();
 }
 
+// Set while jac0dim or fg_read runs: the mainexit_ASL override below jumps
+// here instead of ending the process.
+thread_local std::jmp_buf* g_mainexit_jump = nullptr;
+
 }  // namespace
 }  // namespace slp::nl
+
+// libamplsolver's mainexit_ASL is at_exit_ASL(); exit(n), and jac0dim calls
+// it (through the PLT, so this definition interposes) for every header
+// error, ignoring err_jmp, as do some of fg_read's number readers. Inside
+// GuardedJac0dim / GuardedFgRead it jumps back instead; elsewhere it does
+// what ASL does. Weak: with a static libamplsolver.a, ASL's own definition
+// wins and the header check above is the only guard.
+extern "C" void at_exit_ASL(void);
+extern "C" __attribute__((weak)) void mainexit_ASL(int n) {
+  if (std::jmp_buf* jump = slp::nl::g_mainexit_jump; jump != nullptr) {
+    slp::nl::g_mainexit_jump = nullptr;
+    std::longjmp(*jump, n > 0 ? n : 1);
+  }
+  at_exit_ASL();
+  std::exit(n);
+}
 
 // ASL's headers come after the code above: they define lower-case macros
 // (n_var, nlc, filename, exit, ...) that would rewrite it.
@@ -222,17 +277,28 @@ namespace {
 // ASL calls guarded by setjmp. Only C data lives in these frames, so the
 // longjmp from inside ASL skips no C++ destructor.
 // ---------------------------------------------------------------------------
+// jac0dim's exits: read_line_ASL's (end of file) goes through exit_ASL,
+// which honours err_jmp1; the header errors call mainexit_ASL directly
+// (the override above, g_mainexit_jump; CheckHeader should have caught
+// them). A jump out of jac0dim leaks the FILE it opened (ASL keeps it in a
+// local only).
 FILE* GuardedJac0dim(ASL* asl, const char* stub, int* error) {
   Jmp_buf jb;
   asl->i.err_jmp_ = &jb;
+  asl->i.err_jmp1_ = &jb;
   asl->i.return_nofile_ = 1;
+  g_mainexit_jump = &jb.jb;
   if (int rc = setjmp(jb.jb); rc != 0) {
+    g_mainexit_jump = nullptr;
     asl->i.err_jmp_ = nullptr;
+    asl->i.err_jmp1_ = nullptr;
     *error = rc;
     return nullptr;
   }
   FILE* nl = jac0dim_ASL(asl, stub, static_cast<ftnlen>(std::strlen(stub)));
+  g_mainexit_jump = nullptr;
   asl->i.err_jmp_ = nullptr;
+  asl->i.err_jmp1_ = nullptr;
   *error = 0;
   return nl;
 }
@@ -240,14 +306,19 @@ FILE* GuardedJac0dim(ASL* asl, const char* stub, int* error) {
 int GuardedFgRead(ASL* asl, FILE* nl) {
   Jmp_buf jb;
   // fg_read installs its own err_jmp when ASL_return_read_err is set; this
-  // one catches anything outside that window (err_jmp1 path as well).
+  // one catches anything outside that window (err_jmp1 path as well), and
+  // the body readers' direct mainexit_ASL calls (ascanf_ASL on a bad
+  // number, found by fuzz_nl) through the override above.
   asl->i.err_jmp1_ = &jb;
+  g_mainexit_jump = &jb.jb;
   if (int rc = setjmp(jb.jb); rc != 0) {
+    g_mainexit_jump = nullptr;
     asl->i.err_jmp1_ = nullptr;
     asl->i.err_jmp_ = nullptr;
     return rc > 0 ? rc : ASL_readerr_corrupt;
   }
   int rc = fg_read_ASL(asl, nl, ASL_return_read_err);
+  g_mainexit_jump = nullptr;
   asl->i.err_jmp1_ = nullptr;
   asl->i.err_jmp_ = nullptr;
   return rc;
