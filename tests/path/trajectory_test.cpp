@@ -497,7 +497,7 @@ TEST(TrajectorySchedule, BadSchedulesThrow) {
   expect_throw(MakeSchedule({2.0, 2.0}, {0.5, 0.5, -0.5}), "tau_2");
   expect_throw(MakeSchedule({2.0, 2.0}, {0.5, std::nan(""), 0.5}), "tau_1");
   expect_throw(MakeSchedule({2.0, 2.0}, {1.5, 0.6, 0.5}), "overlap");
-  expect_throw(MakeSchedule({2.0, 2.0}, {0.5, 1.0, 1.0 + 1e-9}), "overlap");
+  expect_throw(MakeSchedule({2.0, 2.0}, {0.5, 1.0, 1.0 + 1e-6}), "overlap");
   // Exactly touching blends are fine.
   EXPECT_NO_THROW(Trajectory(spec, MakeSchedule({2.0, 2.0}, {1.0, 1.0, 1.0})));
   EXPECT_THROW((void)CheckLimits(spec, MakeSchedule({2.0}, {1.0}), 0.1),

@@ -22,8 +22,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Relative slack on the blend-overlap test tau_{i-1} + tau_i <= T_i, so that
 // a schedule on the boundary (K = 2, tau = T/2 from an optimiser) is not
-// rejected for a rounding error.
-constexpr double kOverlapSlack = 1e-12;
+// rejected for a rounding error. 1e-9: the optimiser's own feasibility
+// tolerance on rows (19)/(20); 1e-12 rejected an optimal K = 2 schedule
+// whose blends overlapped by 8.7e-12 of T (pathplan-validate, seed
+// 20240801, index 5452). Whether the overlap breaks a limit is then the
+// limit checker's verdict, not the sampler's.
+constexpr double kOverlapSlack = 1e-9;
 
 // Magnus sub-steps over blends. The error of a 4th-order Magnus step is a
 // function of two angles only: what the hand turns in the step, |omega| h,
