@@ -352,6 +352,93 @@ TEST(NlProblem, HeaderLinesAreSplitAsAslSplitsThem) {
 
 // Random edits of the header with the characters that ASL's line reader
 // and scanf treat specially: NlError or a model, never exit().
+// fg_read accepts "v<k>" up to k == n_var + ncom, one past the last
+// variable, and never checks the variable numbers of V linear terms or of J
+// and G entries; obj1val_ASL then crashed. The body is checked first (text
+// files) and such a reference is NlError naming the line and the segment.
+TEST(NlProblem, OutOfRangeVariableReferencesAreExceptions) {
+  const std::string crashers = std::string(SLP_SOURCE_DIR) + "/fuzz/crashers/nl/";
+  // Fuzzed: 2 variables, the objective references v2.
+  ExpectNlError(crashers + "asl-obj1val-var-out-of-range.nl",
+                "line 15, O0 segment: reference v2 to a variable that does not exist");
+
+  const std::string log = kLogNl;  // 1 variable; line 12 is "v0"
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string out = log;
+    const std::size_t at = out.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    out.replace(at, from.size(), to);
+    return out;
+  };
+  ExpectNlError(WriteFile("varref", "obj_v1.nl", replaced("o43\nv0\n", "o43\nv1\n")),
+                "line 13, O0 segment: reference v1");
+  ExpectNlError(WriteFile("varref", "obj_v7.nl", replaced("o43\nv0\n", "o43\nv7\n")),
+                "O0 segment: reference v7");
+  // ASL truncates the number to int: v4294967297 is v1.
+  ExpectNlError(
+      WriteFile("varref", "obj_wrap.nl", replaced("o43\nv0\n", "o43\nv4294967297\n")),
+      "O0 segment: reference v1");
+  ExpectNlError(WriteFile("varref", "grad.nl", replaced("G0 1\n0 0\n", "G0 1\n1 0\n")),
+                "line 19, G0 segment: entry for variable 1");
+
+  // A defined variable: 1 variable, 1 common expression (o1), so v1 is the
+  // defined variable and v2 does not exist.
+  const std::string defined =
+      "g3 1 1 0\t# problem deftest\n"
+      " 1 1 1 0 0\n"
+      " 1 1\n"
+      " 0 0\n"
+      " 1 1 1\n"
+      " 0 0 0 1\n"
+      " 0 0 0 0 0\n"
+      " 1 1\n"
+      " 0 0\n"
+      " 0 0 0 0 1\n"
+      "V1 0 1\no43\nv0\n"
+      "C0\no2\nv1\nv0\n"
+      "O0 0\nv1\n"
+      "x1\n0 2\n"
+      "r\n1 10\n"
+      "b\n2 0.5\n"
+      "k0\n"
+      "J0 1\n0 0\n"
+      "G0 1\n0 0\n";
+  {
+    NlProblem p(WriteFile("varref", "defined.nl", defined));
+    std::vector<double> x = {2.0}, g(1);
+    double f = 0.0;
+    ASSERT_EQ(p.objective(x, f), EvalStatus::kOk);
+    EXPECT_NEAR(f, std::log(2.0), 1e-15);
+    ASSERT_EQ(p.constraints(x, g), EvalStatus::kOk);
+    EXPECT_NEAR(g[0], 2.0 * std::log(2.0), 1e-15);
+  }
+  auto defined_with = [&](const std::string& from, const std::string& to) {
+    std::string out = defined;
+    const std::size_t at = out.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    out.replace(at, from.size(), to);
+    return out;
+  };
+  ExpectNlError(WriteFile("varref", "def_obj.nl", defined_with("O0 0\nv1\n", "O0 0\nv2\n")),
+                "line 19, O0 segment: reference v2 to a variable that does not exist; "
+                "the model has 1 variables (0..0) and 1 defined variables");
+  ExpectNlError(WriteFile("varref", "def_con.nl", defined_with("o2\nv1\nv0\n", "o2\nv1\nv2\n")),
+                "line 17, C0 segment: reference v2");
+  ExpectNlError(WriteFile("varref", "def_self.nl", defined_with("V1 0 1\no43\nv0\n", "V1 0 1\no43\nv2\n")),
+                "line 13, V1 segment: reference v2");
+  ExpectNlError(WriteFile("varref", "def_index.nl", defined_with("V1 0 1\n", "V2 0 1\n")),
+                "line 11, V2 segment: defines variable 2");
+  ExpectNlError(
+      WriteFile("varref", "def_linear.nl", defined_with("V1 0 1\n", "V1 1 1\n1 2.5\n")),
+      "line 12, V1 segment: linear term in variable 1");
+  ExpectNlError(WriteFile("varref", "jac.nl", defined_with("J0 1\n0 0\n", "J0 1\n1 0\n")),
+                "J0 segment: entry for variable 1");
+  // A parse error before the bad reference keeps ASL's own message.
+  ExpectNlError(WriteFile("varref", "asl_first.nl",
+                          defined_with("V1 0 1\no43\nv0\n", "V1 0 1\no43\nq0\n") + "O0 0\nv9\n"),
+                "corrupt");
+}
+
 TEST(NlProblem, RandomHeaderCorruptionNeverExits) {
   std::mt19937 rng(17);
   const std::string alphabet = std::string("0123456789-+ \t\r\n\v\f\x01#.eD") + '\0';

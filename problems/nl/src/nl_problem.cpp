@@ -77,6 +77,7 @@ struct Header {
   // Summaries used after asl.h's macros are in force.
   int logical_rows = 0;
   int complementarities = 0;
+  bool text = false;  // 'g'/'G' header; 'b', 'h', 'z' are binary variants
 };
 
 [[noreturn]] void HeaderError(const std::string& path, int line,
@@ -127,6 +128,7 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
   };
 
   char* s = next();
+  const char first = s[0];
   if (std::strchr("gGbBhHzZ", s[0]) == nullptr || s[0] == '\0') {
     HeaderError(path, 1,
                 "must start with 'g' (text) or 'b' (binary), found " +
@@ -233,8 +235,414 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
   }
   h.logical_rows = h.n_lcon;
   h.complementarities = h.n_cc + h.nlcc;
+  h.text = first == 'g' || first == 'G';
   return h;
 }
+
+// ---------------------------------------------------------------------------
+// Body check (text format only). fg_read trusts several indices of the body:
+// a variable reference "v<k>" in an expression is accepted up to
+// k == n_var + ncom (one past the end of var_e: obj1val_ASL / con1val_ASL
+// then read an expression node out of the constraint table and crash), the
+// linear terms of a V segment and the variable numbers of J and G lines are
+// not checked at all (goff_comp_ASL and cexp_read index arrays with them),
+// and an "f<i>" function index is not checked against nfunc. The body is
+// therefore walked here first, line by line and segment by segment exactly
+// as fg_read walks it (edag_peek / read_line / ascanf, the opcode
+// arities from ASL's own op_type table), and an out-of-range index becomes
+// NlError naming the line and segment.
+//
+// Variable numbering (Gay, "Writing .nl files"): 0 .. n_var-1 are the
+// variables; the ncom = comb+comc+como+comc1+como1 defined (common)
+// variables are numbered n_var .. n_var+ncom-1, "V<i> <l> <k>" defining
+// variable i from l linear terms in ordinary variables plus an expression.
+//
+// The body is split into lines by read_line (as the header) and parsed by
+// ASL's ascanf, mirrored below (ASL's Sscanf, used for the header, is a
+// different parser and knows no "%lf").
+//
+// Wherever the walk meets something ASL itself rejects (a line that does not
+// parse, a count out of range, the end of the file inside a segment) it stops
+// and leaves the file to fg_read, so ASL's own message is kept for those.
+// Binary files ('b', 'h', 'z' headers) are not walked: their body is
+// fixed-width records read by bscanf, not lines; fg_read's unchecked
+// indices are the same there and remain unguarded (documented limitation).
+// ---------------------------------------------------------------------------
+
+// ASL's table of opcode kinds (libamplsolver exports it as op_type_ASL; 83
+// entries, N_OPS in this ASL version).
+extern "C" char op_type_ASL[];
+constexpr int kAslNumOps = 83;
+
+class BodyCheck {
+ public:
+  BodyCheck(const std::string& path, const Header& h)
+      : path_(path),
+        h_(h),
+        ncom_(static_cast<long>(h.comb) + h.comc + h.como + h.comc1 + h.como1),
+        in_(std::fopen(path.c_str(), "rb")) {
+    if (in_ == nullptr) throw NlError(path + ": cannot open for reading");
+  }
+  ~BodyCheck() { std::fclose(in_); }
+  BodyCheck(const BodyCheck&) = delete;
+  BodyCheck& operator=(const BodyCheck&) = delete;
+
+  void Run() {
+    try {
+      for (int i = 0; i < 10; ++i) Line();  // the header (CheckHeader)
+      Segments();
+    } catch (const Defer&) {
+      // Left to fg_read, which reports it.
+    }
+  }
+
+ private:
+  struct Defer {};  // ASL rejects the file at this point itself
+
+  [[noreturn]] void Reject(long line, const std::string& segment,
+                           const std::string& what) const {
+    throw NlError(path_ + ": not a valid AMPL .nl file (line " +
+                  std::to_string(line) + ", " + segment + " segment: " + what +
+                  ")");
+  }
+
+  std::string VariableRange() const {
+    return "the model has " + std::to_string(h_.n_var) + " variables (0.." +
+           std::to_string(h_.n_var - 1) + ") and " + std::to_string(ncom_) +
+           " defined variables";
+  }
+
+  // edag_peek: the first character of the next line.
+  int Peek() {
+    const int c = std::getc(in_);
+    peeked_ = true;
+    return c;
+  }
+
+  // read_line: the rest of the line after a Peek (at most 78 characters
+  // kept), else the whole line (79); the line must end with '\n' or a run
+  // of '\r' (plus one '\n').
+  char* Line() {
+    const std::size_t keep = peeked_ ? kAslLineChars - 1 : kAslLineChars;
+    peeked_ = false;
+    buf_.clear();
+    for (;;) {
+      const int c = std::getc(in_);
+      if (c == EOF) throw Defer{};
+      if (c == '\n') break;
+      if (c == '\r') {
+        int d = std::getc(in_);
+        while (d == '\r') d = std::getc(in_);
+        if (d != EOF && d != '\n') std::ungetc(d, in_);
+        break;
+      }
+      if (buf_.size() < keep) buf_.push_back(static_cast<char>(c));
+    }
+    ++line_;
+    return buf_.data();
+  }
+
+  // The body is parsed by ascanf, not Sscanf: fields are separated by
+  // blanks (' ' only), an integer is an optional '-' and digits (truncated
+  // to int), "%lf" is strtod, "%127s" copies the rest of the field; the
+  // count of fields converted is returned. Only the formats used below.
+  static bool Integer(char*& s, int& out) {
+    bool negative = false;
+    if (*s == '-') {
+      negative = true;
+      ++s;
+    }
+    if (*s < '0' || *s > '9') return false;
+    unsigned long x = 0;
+    while (*s >= '0' && *s <= '9') x = 10 * x + static_cast<unsigned long>(*s++ - '0');
+    if (negative) x = 0 - x;
+    out = static_cast<int>(static_cast<long>(x));
+    return true;
+  }
+  // "%d", "%d %d", "%d %d %d".
+  int ScanInts(int* a, int* b = nullptr, int* c = nullptr) {
+    char* s = Line();
+    int* out[3] = {a, b, c};
+    int got = 0;
+    for (int* p : out) {
+      if (p == nullptr) break;
+      while (*s == ' ') ++s;
+      if (!Integer(s, *p)) break;
+      ++got;
+    }
+    return got;
+  }
+  // "%d %lf" and "%d %d %lf": the integers must convert; the number is not
+  // needed here (and some ASL versions do not check it), so it always
+  // counts.
+  int ScanIntsAndNumber(int integers, int* a, int* b = nullptr) {
+    char* s = Line();
+    int* out[2] = {a, b};
+    for (int k = 0; k < integers; ++k) {
+      while (*s == ' ') ++s;
+      if (!Integer(s, *out[k])) return k;
+    }
+    return integers + 1;
+  }
+
+  void Segments() {
+    bool k_seen = false;
+    for (;;) {
+      const long line = line_;
+      const int c = Peek();
+      if (c == EOF) return;
+      switch (c) {
+        case 'C': {
+          int k = -1;
+          ScanInts(&k);
+          if (k < 0 || k >= h_.n_con) throw Defer{};
+          Expression("C" + std::to_string(k));
+          break;
+        }
+        case 'L': {
+          int k = -1;
+          ScanInts(&k);
+          if (k < 0 || k >= h_.n_lcon) throw Defer{};
+          Expression("L" + std::to_string(k));
+          break;
+        }
+        case 'O': {
+          int k = -1, sense = 0;
+          if (ScanInts(&k, &sense) != 2 || k < 0 || k >= h_.n_obj) {
+            throw Defer{};
+          }
+          Expression("O" + std::to_string(k));
+          break;
+        }
+        case 'V': {
+          int k = 0, nlin = 0, j = 0;
+          if (ScanInts(&k, &nlin, &j) != 3) throw Defer{};
+          const std::string seg = "V" + std::to_string(k);
+          if (k < h_.n_var || k >= h_.n_var + ncom_) {
+            Reject(line, seg,
+                   "defines variable " + std::to_string(k) +
+                       ", but defined variables are numbered " +
+                       std::to_string(h_.n_var) + ".." +
+                       std::to_string(h_.n_var + ncom_ - 1) + "; " +
+                       VariableRange());
+          }
+          for (int t = 0; t < nlin; ++t) {
+            const long term_line = line_;
+            int i = 0;
+            if (ScanIntsAndNumber(1, &i) != 2) throw Defer{};
+            if (i < 0 || i >= h_.n_var) {
+              Reject(term_line, seg,
+                     "linear term in variable " + std::to_string(i) +
+                         ", which does not exist; " + VariableRange());
+            }
+          }
+          Expression(seg);
+          break;
+        }
+        case 'F': Line(); break;
+        case 'S': {
+          int kind = 0, n = 0;
+          // "%d %d %127s": the name is not needed.
+          if (ScanInts(&kind, &n) != 2 || n <= 0) {
+            throw Defer{};
+          }
+          for (int t = 0; t < n; ++t) Line();
+          break;
+        }
+        case 'r':
+        case 'b': {
+          Line();
+          const int count = c == 'r' ? h_.n_con : h_.n_var;
+          for (int t = 0; t < count; ++t) {
+            const int d = Peek();
+            if (d < '0' || d > '5') throw Defer{};
+            Line();
+          }
+          break;
+        }
+        case 'k':
+        case 'K': {
+          int j = -1;
+          if (ScanInts(&j) < 1 || j != h_.n_var - 1) throw Defer{};
+          k_seen = true;
+          long total = 0, previous = 0;
+          for (int t = 0; t < j; ++t) {
+            const long value_line = line_;
+            int u = 0;
+            if (ScanInts(&u) < 1) throw Defer{};
+            total = c == 'K' ? total + u : u;
+            if (total < previous || total > h_.nzc) {
+              Reject(value_line, std::string(1, static_cast<char>(c)),
+                     "column start " + std::to_string(total) +
+                         " out of order or beyond the " +
+                         std::to_string(h_.nzc) + " Jacobian nonzeros");
+            }
+            previous = total;
+          }
+          break;
+        }
+        case 'x':
+        case 'd': {
+          int k = -1;
+          if (ScanInts(&k) < 1 || k < 0 ||
+              k > (c == 'x' ? h_.n_var : h_.n_con)) {
+            throw Defer{};
+          }
+          for (int t = 0; t < k; ++t) Line();
+          break;
+        }
+        case 'J':
+        case 'G': {
+          int j = -1, k = 0;
+          if (ScanInts(&j, &k) != 2 || j < 0 ||
+              j >= (c == 'J' ? h_.n_con : h_.n_obj) || k <= 0) {
+            throw Defer{};
+          }
+          const std::string seg = std::string(1, static_cast<char>(c)) +
+                                  std::to_string(j);
+          for (int t = 0; t < k; ++t) {
+            const long entry_line = line_;
+            int i = -1, goff = 0;
+            const int integers = c == 'J' && !k_seen ? 2 : 1;
+            if (ScanIntsAndNumber(integers, &i, &goff) != integers + 1) {
+              throw Defer{};
+            }
+            if (i < 0 || i >= h_.n_var) {
+              Reject(entry_line, seg,
+                     "entry for variable " + std::to_string(i) +
+                         ", which does not exist; the model has " +
+                         std::to_string(h_.n_var) + " variables (0.." +
+                         std::to_string(h_.n_var - 1) + ")");
+            }
+          }
+          break;
+        }
+        default:
+          throw Defer{};
+      }
+    }
+  }
+
+  // One expression as eread reads it, without recursion: `pending` counts
+  // the operands still to come.
+  void Expression(const std::string& seg) {
+    long pending = 1;
+    while (pending > 0) {
+      --pending;
+      const long line = line_;
+      const int c = Peek();
+      switch (c) {
+        case 'v': {
+          int k = -1;
+          if (ScanInts(&k) != 1 || k < 0) throw Defer{};
+          if (k >= h_.n_var + ncom_) {
+            Reject(line, seg,
+                   "reference v" + std::to_string(k) +
+                       " to a variable that does not exist; " +
+                       VariableRange());
+          }
+          break;
+        }
+        case 'n':
+        case 's':
+        case 'l':
+          Line();
+          break;
+        case 'h':
+          String();
+          break;
+        case 'f': {
+          int i = -1, nargs = -1;
+          if (ScanInts(&i, &nargs) != 2) throw Defer{};
+          if (i < 0 || i >= h_.nfunc) {
+            Reject(line, seg,
+                   "call of function " + std::to_string(i) + ", but the "
+                   "header declares " + std::to_string(h_.nfunc) +
+                       " functions");
+          }
+          if (nargs < 0) {
+            Reject(line, seg,
+                   "function call with " + std::to_string(nargs) +
+                       " arguments");
+          }
+          pending += nargs;
+          break;
+        }
+        case 'o': {
+          int k = -1;
+          if (ScanInts(&k) != 1 || k < 0 || k >= kAslNumOps) throw Defer{};
+          const int kind = op_type_ASL[k];
+          switch (kind) {
+            case 1: pending += 1; break;  // unary
+            case 2: pending += 2; break;  // binary
+            case 5: pending += 3; break;  // if-then-else
+            case 3: {                     // min, max
+              int count = -1;
+              ScanInts(&count);
+              if (count <= 0) throw Defer{};
+              pending += count;
+              break;
+            }
+            case 4: {  // piecewise linear: 2n-1 constants, then the argument
+              int count = -1;
+              ScanInts(&count);
+              if (count <= 1) throw Defer{};
+              for (long t = 2L * count - 1; t > 0; --t) {
+                const int d = Peek();
+                if (d != 'n' && d != 's' && d != 'l') throw Defer{};
+                Line();
+              }
+              pending += 1;
+              break;
+            }
+            case 6:     // sumlist
+            case 11: {  // count
+              int count = 0;
+              ScanInts(&count);
+              if (count <= 2 && (kind == 6 || count < 1)) throw Defer{};
+              pending += count;
+              break;
+            }
+            default:
+              throw Defer{};
+          }
+          break;
+        }
+        default:
+          throw Defer{};
+      }
+    }
+  }
+
+  // aholread: h<len>:<len characters>, then a '\n'.
+  void String() {
+    peeked_ = false;
+    int c = std::getc(in_);
+    if (c < '1' || c > '9') throw Defer{};
+    long left = c - '0';
+    while ((c = std::getc(in_)) != ':') {
+      if (c < '0' || c > '9' || left > 100000000L) throw Defer{};
+      left = 10 * left + (c - '0');
+    }
+    for (;;) {
+      c = std::getc(in_);
+      if (c == EOF) throw Defer{};
+      if (c == '\n') {
+        ++line_;
+        if (left == 0) break;
+      }
+      if (--left < 0) throw Defer{};
+    }
+  }
+
+  const std::string& path_;
+  const Header& h_;
+  const long ncom_;
+  std::FILE* in_;
+  std::string buf_;
+  bool peeked_ = false;
+  long line_ = 1;  // the line the next character belongs to
+};
 
 std::string StemOf(const std::string& stub) {
   return fs::path(stub).filename().string();
@@ -434,6 +842,8 @@ NlProblem::NlProblem(const std::string& path) : impl_(std::make_unique<Impl>()) 
   if (header.complementarities > 0) {
     throw NlError(file + ": complementarity constraints are not supported");
   }
+  // Variable / function indices of the body (see BodyCheck; text only).
+  if (header.text) BodyCheck(file, header).Run();
 
   path_ = file;
   stub_ = file.substr(0, file.size() - 3);
