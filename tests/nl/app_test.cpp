@@ -1,6 +1,7 @@
 // The `slp` executable end to end: -AMPL writes a .sol, JSON output
 // parses, bad input gives one clear message and a non-zero exit.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -46,8 +47,11 @@ std::string Quote(const std::string& s) {
 RunResult RunSlp(const std::vector<std::string>& args, const std::string& env = "") {
   static int counter = 0;
   const std::string dir = ScratchDir("app_runs");
-  const std::string out = dir + "/out" + std::to_string(counter) + ".txt";
-  const std::string err = dir + "/err" + std::to_string(counter) + ".txt";
+  // ctest runs every test in its own process, two at a time: the pid keeps
+  // their capture files apart (a shared counter alone made them collide).
+  const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter);
+  const std::string out = dir + "/out" + tag + ".txt";
+  const std::string err = dir + "/err" + tag + ".txt";
   ++counter;
   std::string cmd = env.empty() ? "" : env + " ";
   cmd += Quote(SLP_APP_PATH);
