@@ -18,6 +18,8 @@
 
 #include <SuiteSparseQR.hpp>
 
+#include "sparse_kkt.h"  // CholmodCommon
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -25,21 +27,6 @@
 
 namespace slp::internal {
 namespace {
-
-class CholmodCommon {
- public:
-  CholmodCommon() {
-    cholmod_l_start(&cc_);
-    cc_.print = 0;
-  }
-  ~CholmodCommon() { cholmod_l_finish(&cc_); }
-  CholmodCommon(const CholmodCommon&) = delete;
-  CholmodCommon& operator=(const CholmodCommon&) = delete;
-  cholmod_common* get() { return &cc_; }
-
- private:
-  cholmod_common cc_;
-};
 
 /// The bound row i violates at gi (only called for violated rows).
 double ViolatedBound(const NlpModel& model, int i, double gi) {
