@@ -32,10 +32,8 @@ if(TARGET reliability_tests)
     SLP_SANITIZED=$<BOOL:${SLP_SANITIZE}>)
   # Randomized validation (docs/reliability.md): the trust region on every
   # path, MAP and DAPA on every 10th; far fewer under the sanitizers.
-  # --xfail-limit-violations: MAP/DAPA (paper row form) and, rarely, the
-  # trust region still return schedules beyond 1e-9 relative (open issue in
-  # docs/reliability.md); those are counted and printed, every other failure
-  # kind fails the test. Drop the flag when that is fixed.
+  # Any failure fails the test: a limit beyond 1e-9 relative, "success"
+  # without feasibility, an exception, a non-finite number, ...
   if(SLP_SANITIZE)
     set(_slp_validate_args --count 200 --subset-every 4)
   else()
@@ -43,7 +41,7 @@ if(TARGET reliability_tests)
   endif()
   add_test(NAME reliability.validate_random
     COMMAND pathplan-validate ${_slp_validate_args} --seed 20240801 --jobs 1
-            --xfail-limit-violations --out-dir ${PROJECT_BINARY_DIR}/validate-failures)
+            --out-dir ${PROJECT_BINARY_DIR}/validate-failures)
   set_tests_properties(reliability.validate_random PROPERTIES TIMEOUT 900)
 endif()
 slp_add_test_dir(bench pathplan_bench_core)

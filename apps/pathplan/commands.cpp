@@ -99,6 +99,13 @@ int RunSolve(const SolveArgs& args, std::ostream& out) {
     out << "\n";
   }
   if (!args.output.empty()) WriteJsonFile(ResultJson(o, settings), args.output);
+  // Only the paper's rows (absolute 1e-9 in cm^2 s^2 etc.) can accept a
+  // schedule whose limits are exceeded by more than 1e-9 relative: say so.
+  if (r.feasible && o.relative_violation > 1e-9) {
+    std::cerr << "pathplan: warning: the schedule meets the " << RowFormName(RowFormOf(settings))
+              << " rows to 1e-9 in their own units but exceeds a limit by "
+              << o.relative_violation << " relative; use --row-form ratio\n";
+  }
   if (!r.feasible) {
     std::cerr << "pathplan: no feasible schedule (" << slp::ToString(r.status) << ": " << r.message
               << ")\n";

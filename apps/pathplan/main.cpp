@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   s->add_option("--stop", solve.stop, "paper | tolerance (default: paper for map/dapa)")
       ->check(CLI::IsMember({"paper", "tolerance"}));
   s->add_option("--row-form", solve.row_form,
-                "paper | scaled | ratio nonlinear rows (default: paper for map/dapa, ratio for trust-region)")
+                "paper | scaled | ratio nonlinear rows (default: ratio; `pathplan paper` uses paper)")
       ->check(CLI::IsMember({"paper", "scaled", "ratio"}));
   s->add_flag("--restoration", solve.restoration, "MAP/DAPA: Gauss-Newton restoration of trial points");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);

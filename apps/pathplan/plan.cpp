@@ -19,8 +19,7 @@ slp::StopRule StopRuleOf(const PlanSettings& s) {
 }
 
 slp::path::RowForm RowFormOf(const PlanSettings& s) {
-  return s.row_form.value_or(s.algorithm == Algorithm::kTrustRegion ? slp::path::RowForm::kRatio
-                                                                    : slp::path::RowForm::kPaper);
+  return s.row_form.value_or(slp::path::RowForm::kRatio);
 }
 
 slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const PlanSettings& s) {
@@ -81,6 +80,8 @@ nlohmann::json Numbers(const std::vector<double>& v) {
   for (double x : v) a.push_back(Number(x));
   return a;
 }
+}  // namespace
+
 const char* RowFormName(slp::path::RowForm f) {
   switch (f) {
     case slp::path::RowForm::kPaper: return "paper";
@@ -89,7 +90,6 @@ const char* RowFormName(slp::path::RowForm f) {
   }
   return "?";
 }
-}  // namespace
 
 nlohmann::json ResultJson(const PlanOutcome& o, const PlanSettings& s) {
   const slp::SolveResult& r = o.result;

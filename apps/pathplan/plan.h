@@ -37,6 +37,8 @@ struct PlanSettings {
 [[nodiscard]] bool ResetEnabled(const PlanSettings& s);
 [[nodiscard]] slp::StopRule StopRuleOf(const PlanSettings& s);
 [[nodiscard]] slp::path::RowForm RowFormOf(const PlanSettings& s);
+/// "paper", "scaled" or "ratio".
+[[nodiscard]] const char* RowFormName(slp::path::RowForm f);
 
 /// Solver options for a path problem.
 [[nodiscard]] slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem,

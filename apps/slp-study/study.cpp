@@ -93,7 +93,7 @@ const std::vector<Param>& Params() {
       {"halving", Type::kEnum, kMap, false, 0, 0, false, {"violated-rows", "all-variables"}},
       {"shrink_factor", Type::kNumber, kMap, false, 0, 1, false, {}},
       {"radius", Type::kNumber, kTr, false, 0, inf, false, {}},
-      {"row_form", Type::kEnum, kAll, true, 0, 0, false, {"paper", "scaled"}},
+      {"row_form", Type::kEnum, kAll, true, 0, 0, false, {"paper", "scaled", "ratio"}},
       {"stop", Type::kEnum, kAll, false, 0, 0, false, {"paper", "tolerance"}},
       {"paper_percent", Type::kNumber, kMap | kDapa, false, 0, inf, false, {}},
       {"objective_tolerance", Type::kNumber, kAll, false, 0, inf, true, {}},
@@ -721,7 +721,12 @@ Instance MakeInstance(const Study& study, const Run& run) {
     if (auto v = Get(run.settings, "stop"))
       ps.stop = v->get<std::string>() == "paper" ? slp::StopRule::kPaper : slp::StopRule::kTolerance;
     if (auto v = Get(run.settings, "row_form"))
-      ps.row_form = v->get<std::string>() == "paper" ? slp::path::RowForm::kPaper : slp::path::RowForm::kScaled;
+      {
+      const std::string f = v->get<std::string>();
+      ps.row_form = f == "paper"    ? slp::path::RowForm::kPaper
+                    : f == "scaled" ? slp::path::RowForm::kScaled
+                                    : slp::path::RowForm::kRatio;
+    }
     if (auto v = Get(run.settings, "restoration")) ps.restoration = v->get<bool>();
     if (auto v = Get(run.settings, "max_iterations")) ps.max_iterations = v->get<int>();
     if (auto v = Get(run.settings, "time_limit")) ps.time_limit = v->get<double>();

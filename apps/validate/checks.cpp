@@ -192,6 +192,7 @@ CaseResult SolveAndCheck(const slp::path::PathSpec& spec, slp::Algorithm algorit
     pathplan::PlanSettings s;
     s.algorithm = algorithm;
     s.max_iterations = settings.max_iterations;
+    s.row_form = settings.row_form;
     s.time_limit = settings.time_limit;
     o = pathplan::Plan(spec, s);
   } catch (const std::exception& e) {

@@ -26,8 +26,10 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 
+#include "slp/path/path_problem.h"
 #include "slp/path/path_spec.h"
 #include "slp/solver.h"
 
@@ -69,6 +71,8 @@ struct CaseResult {
 struct CheckSettings {
   int max_iterations = 500;
   double time_limit = 60.0;
+  /// Row form of the model; empty: pathplan's default (ratio).
+  std::optional<slp::path::RowForm> row_form;
 };
 
 /// Solves `spec` with `algorithm` through pathplan::Plan (the code `pathplan

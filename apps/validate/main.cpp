@@ -141,6 +141,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-iterations", settings.max_iterations, "Per solve")->check(CLI::PositiveNumber);
   app.add_option("--time-limit", settings.time_limit, "Per solve, wall seconds")
       ->check(CLI::PositiveNumber);
+  std::string row_form;
+  app.add_option("--row-form", row_form, "paper | scaled | ratio (default: pathplan's, ratio)")
+      ->check(CLI::IsMember({"paper", "scaled", "ratio"}));
   app.add_option("--replay", replay, "Check these path files instead of random ones");
   app.add_option("--progress", progress, "Print a line every N paths (0: never)");
   app.add_flag("--verbose", verbose, "One line per run");
@@ -159,6 +162,9 @@ int main(int argc, char** argv) {
     std::cerr << "pathplan-validate: " << e.what() << "\n";
     return 2;
   }
+  if (row_form == "paper") settings.row_form = slp::path::RowForm::kPaper;
+  if (row_form == "scaled") settings.row_form = slp::path::RowForm::kScaled;
+  if (row_form == "ratio") settings.row_form = slp::path::RowForm::kRatio;
   if (algs.empty()) {
     std::cerr << "pathplan-validate: no algorithm\n";
     return 2;

@@ -143,9 +143,14 @@ TEST(PathProblem, PapersStartIsFeasibleAndValuesAreHandChecked) {
     ASSERT_TRUE(problem.start_point(start));
     EXPECT_EQ(start, x);  // the file's "initial"
 
-    // (19), (20): 1 - 8/4.
-    EXPECT_EQ(g[0], -1.0);
-    EXPECT_EQ(g[9], -1.0);
+    // (19), (20): 1 - 8/4, in the scaled and ratio forms times K / T_min.
+    const auto weight = [&](int segment) {
+      return form == RowForm::kPaper
+                 ? 1.0
+                 : 4.0 / problem.segment_time_lower_bounds()[segment];
+    };
+    EXPECT_DOUBLE_EQ(g[0], -1.0 * weight(0));
+    EXPECT_DOUBLE_EQ(g[9], -1.0 * weight(4));
     // Blend 1: d1 = (30,0,0), d2 = (0,20,-10), |T1 d2 - T2 d1|^2 = 64 * 1400.
     const double lin = form == RowForm::kPaper
                            ? 64.0 * 1400 - 4 * 400.0 * 1 * 64 * 64

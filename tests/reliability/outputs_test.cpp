@@ -69,9 +69,9 @@ void CheckPath(const fs::path& dir, const std::string& name, const fs::path& pat
     const int src = Run(std::string(SLP_PATHPLAN_EXE) + " sample " + path_file.string() +
                         " --schedule " + out.string() + " --dt " + std::to_string(dt) +
                         " --csv " + csv.string() + " > " + (dir / "log.txt").string() + " 2>&1");
-    // 3 = a limit is exceeded (MAP/DAPA's open issue, docs/reliability.md);
-    // the numbers must still be finite.
-    EXPECT_TRUE(src == 0 || src == 3) << name << " " << alg << "\n" << ReadAll(dir / "log.txt");
+    // 3 would be a limit exceeded (MAP/DAPA in the paper's rows did that;
+    // every algorithm now defaults to the ratio rows).
+    EXPECT_EQ(src, 0) << name << " " << alg << "\n" << ReadAll(dir / "log.txt");
     const std::string csv_text = ReadAll(csv);
     ASSERT_FALSE(csv_text.empty());
     // Header aside, every field is a finite number.

@@ -89,6 +89,7 @@ namespace {
 // --gtest_also_run_disabled_tests; enable when fixed.
 TEST(Replay, DISABLED_OpenCasesPassEveryCheck) {
   const fs::path dir = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/open";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << "no open cases";
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
     const slp::path::PathSpec spec = slp::path::ReadPathFile(entry.path().string());

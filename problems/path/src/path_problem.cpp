@@ -106,6 +106,18 @@ PathProblem::PathProblem(PathSpec spec, RowForm form)
     time_lower_[i] = std::max(length_[i] / spec_.limits.linear_velocity,
                               angle_[i] / spec_.limits.angular_velocity);
   }
+  // Rows (19)/(20) in the scaled and ratio forms are divided by T_min/K, the
+  // least value T_i/K can take: the engine's absolute tolerance (1e-9) on
+  // them is then at most 1e-9 relative to the cap T_i/K, however short the
+  // segment (in seconds, a 1e-6 s segment had 1e-3 relative slack). The
+  // paper form keeps the paper's rows in seconds.
+  cap_weight_.assign(m, 1.0);
+  if (form_ != RowForm::kPaper) {
+    for (std::size_t i = 0; i < m; ++i) {
+      const double w = k_ / time_lower_[i];
+      if (std::isfinite(w) && w > 0.0) cap_weight_[i] = w;
+    }
+  }
   dot_c_.assign(m + 1, 0.0);
   dot_r_.assign(m + 1, 0.0);
   for (std::size_t j = 1; j < m; ++j) {
@@ -160,8 +172,8 @@ EvalStatus PathProblem::constraints(std::span<const double> x,
                                     std::span<double> g) const {
   const double* t = x.data();
   const double* tau = x.data() + m_;
-  for (int i = 0; i < m_; ++i) g[i] = tau[i + 1] - t[i] / k_;   // (19)
-  for (int j = 0; j < m_; ++j) g[m_ + j] = tau[j] - t[j] / k_;  // (20)
+  for (int i = 0; i < m_; ++i) g[i] = (tau[i + 1] - t[i] / k_) * cap_weight_[i];  // (19)
+  for (int j = 0; j < m_; ++j) g[m_ + j] = (tau[j] - t[j] / k_) * cap_weight_[j];  // (20)
 
   int row = 2 * m_;
   const int last = m_ - 1;
@@ -244,8 +256,9 @@ EvalStatus PathProblem::jacobian_values(std::span<const double> x,
   double* v = values.data();
   const double inv_k = -1.0 / k_;
   for (int i = 0; i < 2 * m_; ++i) {  // (19) and (20): T then tau.
-    *v++ = inv_k;
-    *v++ = 1.0;
+    const double w = cap_weight_[static_cast<std::size_t>(i % m_)];
+    *v++ = inv_k * w;
+    *v++ = w;
   }
   const int last = m_ - 1;
   if (form_ == RowForm::kPaper) {

@@ -24,6 +24,9 @@
 // Rows (every row is g(x) <= 0; 4m+2 rows in this order):
 //   [0, m)        (19)[i]  tau_i - T_i/K <= 0,          i = 1..m    linear
 //   [m, 2m)       (20)[j]  tau_j - T_{j+1}/K <= 0,      j = 0..m-1  linear
+//                 (in the scaled and ratio forms both are multiplied by
+//                 K / T_min of their segment, T_min = the column bound below,
+//                 so that 1e-9 on them is at most 1e-9 relative to T/K)
 //   [2m, 4m+2)    per blend j = 0..m, two rows: linear acceleration at
 //                 row 2m+2j, angular acceleration at row 2m+2j+1:
 //                   j = 0:        (31), (39)
@@ -191,6 +194,7 @@ class PathProblem : public slp::Problem {
   std::vector<double> dot_c_;           // C_{j+1} at blend j (1..m-1), index j.
   std::vector<double> dot_r_;           // R_{j+1} at blend j, index j.
   std::vector<double> time_lower_;      // Lower bound of T_i, index i-1.
+  std::vector<double> cap_weight_;      // Row (19)/(20) weight of segment i.
   std::vector<Eigen::Vector3d> step_;   // p^i - p^{i-1}, index i-1.
   std::vector<Eigen::Vector3d> turn_;   // theta_i rho^i, index i-1.
 };
