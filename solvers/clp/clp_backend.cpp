@@ -19,6 +19,8 @@
 // Solves run with CLP's default startFinishOptions (0): CLP rebuilds its
 // work arrays, scaling, row copy and factorization from the model arrays on
 // every solve, which is what makes writing straight into those arrays safe.
+#include <atomic>
+#include <cstdlib>
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -128,6 +130,7 @@ class ClpBackend final : public LpBackend {
   void RunAlgorithm(LpAlgorithm algorithm);
   LpStatus MapStatus();
   LpStatus SolveUnguarded(const LpSolveOptions& options);
+  void DumpIfAsked();
 
   ClpSimplex model_;
   bool loaded_ = false;
@@ -218,13 +221,17 @@ bool ClpBackend::ValidateBounds(const char* what,
                 std::to_string(lower.size()) + "/" +
                 std::to_string(upper.size()) + ", expected " +
                 std::to_string(n));
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < n; ++i) {
     // lower > upper is a legal (infeasible) LP; NaN or +inf lower is not.
-    if (std::isnan(lower[i]) || std::isnan(upper[i]) || lower[i] == kInf ||
-        upper[i] == -kInf)
+    // CLP reads |b| >= 1e30 as infinite: a lower bound of +1e30 or an upper
+    // bound of -1e30 would be an infinite bound of the wrong sign, on which
+    // CLP's primal (an assert in Debian's build) aborts the process.
+    if (std::isnan(lower[i]) || std::isnan(upper[i]) || lower[i] >= kInfiniteBound ||
+        upper[i] <= -kInfiniteBound)
       return Fail(std::string(what) + " bound " + std::to_string(i) +
-                  " is NaN or an infinite bound of the wrong sign");
+                  " is NaN or an infinite bound of the wrong sign (|bound| >= 1e30 is "
+                  "infinite): lower " + std::to_string(lower[i]) + ", upper " +
+                  std::to_string(upper[i]));
   }
   return true;
 }
@@ -507,6 +514,16 @@ LpStatus ClpBackend::MapStatus() {
   }
 }
 
+// SLP_CLP_DUMP=PREFIX writes every LP, before it is solved, as
+// PREFIX-<n>.mps (a debugging aid: replay it with clp or any LP solver).
+void ClpBackend::DumpIfAsked() {
+  static const char* prefix = std::getenv("SLP_CLP_DUMP");
+  if (prefix == nullptr || *prefix == '\0') return;
+  static std::atomic<int> counter{0};
+  const std::string file = std::string(prefix) + "-" + std::to_string(counter++) + ".mps";
+  model_.writeMps(file.c_str(), 0, 2);
+}
+
 LpStatus ClpBackend::SolveUnguarded(const LpSolveOptions& options) {
   if (!loaded_) {
     last_error_ = "Solve: no model loaded";
@@ -520,6 +537,7 @@ LpStatus ClpBackend::SolveUnguarded(const LpSolveOptions& options) {
   PrepareMatrix();
   if (!options.warm_start || !has_basis_) model_.allSlackBasis(true);
   SetLimits(options);
+  DumpIfAsked();
   RunAlgorithm(options.algorithm);
   iterations_ = model_.numberIterations();
   has_basis_ = model_.statusExists();

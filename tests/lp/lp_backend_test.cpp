@@ -320,6 +320,22 @@ TEST(ClpBackendTest, RejectsBadModels) {
   m = TwoByTwo();
   m.row_lower[0] = kInf;
   expect_rejected(m, "+inf lower bound");
+  // |b| >= 1e30 is infinite to CLP: an upper bound of -1.5e30 (a row value
+  // of 1.5e30 at a trial point, seed 5 index 593 of the validation) made
+  // CLP's primal abort on an assertion instead of returning.
+  m = TwoByTwo();
+  m.row_upper[0] = -1.5e30;
+  expect_rejected(m, "-1e30 upper bound");
+  m = TwoByTwo();
+  m.col_lower[0] = 1e30;
+  expect_rejected(m, "+1e30 lower bound");
+  {
+    auto loaded = Loaded(TwoByTwo());
+    std::vector<double> lo(2, -kInf), up(2, -2e30);
+    EXPECT_FALSE(loaded->SetRowBounds(lo, up));
+    EXPECT_NE(loaded->last_error().find("1e30"), std::string::npos) << loaded->last_error();
+    EXPECT_EQ(loaded->Solve({}), LpStatus::kOptimal) << "the old bounds are kept";
+  }
   m = TwoByTwo();
   m.row_index[0] = 2;
   expect_rejected(m, "row index out of range");
