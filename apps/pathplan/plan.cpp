@@ -34,8 +34,12 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   o.termination.time_limit = s.time_limit;
   o.termination.kkt_tolerance = 1e-8;
   o.record_points = s.record_points;
-  // The paper's strict test: every row holds to 1e-9 in its own units.
-  o.feasibility.absolute = 1e-9;
+  // The paper's strict test: every row holds to 1e-9 in its own units. In
+  // the scaled and ratio forms the rows are relative limits; the engine
+  // works to 0.9e-9 there so that an independent recomputation of a limit
+  // (other rounding) cannot find it beyond 1e-9 (seen once in 35 000
+  // validation paths: MAP at 1e-9 + 4e-17 on (39)).
+  o.feasibility.absolute = problem.row_form() == slp::path::RowForm::kPaper ? 1e-9 : 0.9e-9;
   o.feasibility.relative = 0.0;
   const int m = problem.num_segments();
   o.map.initial_bounds.upper.assign(2 * m + 1, s.step_bound_tau);

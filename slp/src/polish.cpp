@@ -98,6 +98,19 @@ struct Candidate {
   double residual = std::numeric_limits<double>::infinity();
 };
 
+/// What stopped a Newton step: free columns it would have taken past a
+/// bound (-1 lower, +1 upper) and inactive rows it would have violated
+/// beyond their allowance (-1 lower, +1 upper side).
+struct Blocking {
+  std::vector<std::pair<int, int>> cols;
+  std::vector<std::pair<int, int>> rows;
+  void clear() {
+    cols.clear();
+    rows.clear();
+  }
+  [[nodiscard]] bool empty() const { return cols.empty() && rows.empty(); }
+};
+
 class Polisher {
  public:
   Polisher(const NlpModel& model, const PolishOptions& options)
@@ -120,8 +133,9 @@ class Polisher {
   /// is none. `over` receives the rows outside their allowance at the last
   /// iterate (active rows the linearisation could not satisfy together).
   bool Run(const EvaluatedPoint& x0, const ActiveSet& as, const std::vector<double>& y0,
-           Candidate& best, std::vector<int>& over) {
+           Candidate& best, std::vector<int>& over, Blocking& blocking) {
     over.clear();
+    blocking.clear();
     Setup(as);
     if (num_colors_ > options_.max_colors) return false;
     Allowance(x0);
@@ -173,15 +187,23 @@ class Polisher {
       EvaluatedPoint trial;
       trial.x = p.x;
       bool ok = true;
-      for (std::size_t f = 0; f < free_.size() && ok; ++f) {
+      for (std::size_t f = 0; f < free_.size(); ++f) {
         const int j = free_[f];
         const double v = p.x[j] + d[f];
-        if (!std::isfinite(v) || v < model_.x_lower()[j] || v > model_.x_upper()[j]) ok = false;
+        if (!std::isfinite(v)) return have;
+        if (v < model_.x_lower()[j]) blocking.cols.push_back({j, -1});
+        if (v > model_.x_upper()[j]) blocking.cols.push_back({j, +1});
         trial.x[j] = v;
       }
-      if (!ok || !model_.EvaluateValues(trial) || !InactiveWithin(trial) ||
-          !model_.EvaluateDerivatives(trial))
+      ok = blocking.cols.empty();
+      if (!ok || !model_.EvaluateValues(trial)) break;
+      if (!InactiveWithin(trial)) {
+        for (int i = 0; i < m_; ++i)
+          if (apos_[i] < 0 && !(model_.RowViolation(i, trial.g[i]) <= allow_[i]))
+            blocking.rows.push_back({i, trial.g[i] < model_.g_lower()[i] ? -1 : +1});
         break;
+      }
+      if (!model_.EvaluateDerivatives(trial)) break;
       for (std::size_t a = 0; a < as.rows.size(); ++a) y[as.rows[a]] = y_new[a];
       p = std::move(trial);
     }
@@ -395,7 +417,8 @@ class Polisher {
 };
 
 /// The active set at x0 (see the file comment).
-ActiveSet FindActiveSet(const NlpModel& model, const EvaluatedPoint& x0, double tol) {
+ActiveSet FindActiveSet(const NlpModel& model, const EvaluatedPoint& x0, double tol,
+                        bool restore_violated) {
   const int n = model.n(), m = model.m();
   const std::vector<double>& xl = model.x_lower();
   const std::vector<double>& xu = model.x_upper();
@@ -421,7 +444,7 @@ ActiveSet FindActiveSet(const NlpModel& model, const EvaluatedPoint& x0, double 
     // Hold a row violated at x0 (within tolerance) at its current value.
     const bool violated = v < gl[i] || v > gu[i];
     as.rows.push_back(i);
-    as.target.push_back(violated ? v : bound);
+    as.target.push_back(violated && !restore_violated ? v : bound);
     as.row_sign.push_back(sign);
   }
   as.fixed_sign.assign(n, 0);
@@ -518,7 +541,8 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
   const int n = model.n(), m = model.m();
   if (!x.has_values || !x.has_derivatives || static_cast<int>(x.x.size()) != n ||
       static_cast<int>(x.g.size()) != m || static_cast<int>(x.gradient.size()) != n ||
-      x.jacobian.size() != model.pattern().size() || !model.IsFeasible(x))
+      x.jacobian.size() != model.pattern().size() ||
+      (!options.restore_violated_rows && !model.IsFeasible(x)))
     return false;
   const double tol = options.active_tolerance >= 0.0 ? options.active_tolerance : 0.0;
   const double current_res = Residual(current);
@@ -530,17 +554,41 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
   for (double& v : y0)
     if (!std::isfinite(v)) v = 0.0;
 
-  ActiveSet as = FindActiveSet(model, x, tol);
-  const double f_limit = x.f + 1e-12 * (1.0 + std::abs(x.f));
+  ActiveSet as = FindActiveSet(model, x, tol, options.restore_violated_rows);
+  const double f_limit = std::isfinite(options.objective_limit)
+                             ? options.objective_limit
+                             : x.f + 1e-12 * (1.0 + std::abs(x.f));
   Polisher polisher(model, options);
   bool found = false;
   EvaluatedPoint best_point;
   KktEstimate best_kkt;
   double best_res = current_res;
   std::vector<int> over, wrong_rows, wrong_cols;
+  Blocking blocking;
+  // A Newton step that would cross a bound or violate an inactive row means
+  // the active set misses those: add them and run again (a few times; on a
+  // long path a handful of corners are still settling while the rest sit
+  // at their optimum).
+  int augmentations = 0;
+  constexpr int kMaxAugmentations = 4;
   for (int attempt = 0; attempt < 2; ++attempt) {
     Candidate cand;
-    const bool have = polisher.Run(x, as, y0, cand, over);
+    const bool have = polisher.Run(x, as, y0, cand, over, blocking);
+    if (!have && !blocking.empty() && augmentations < kMaxAugmentations) {
+      ++augmentations;
+      for (const auto& [j, side] : blocking.cols) {
+        as.fixed_sign[j] = side < 0 ? 1 : -1;
+        as.fixed_value[j] = side < 0 ? model.x_lower()[j] : model.x_upper()[j];
+      }
+      for (const auto& [i, side] : blocking.rows) {
+        as.rows.push_back(i);
+        as.target.push_back(side < 0 ? model.g_lower()[i] : model.g_upper()[i]);
+        as.row_sign.push_back(side < 0 ? 1 : -1);
+        y0[i] = 0.0;
+      }
+      --attempt;  // an augmented run does not use up the release retry
+      continue;
+    }
     wrong_rows.clear();
     wrong_cols.clear();
     if (have) {

@@ -28,6 +28,8 @@
 // ComputeKkt calls. Never throws; x is untouched unless it returns true.
 #pragma once
 
+#include <limits>
+
 #include "kkt.h"
 #include "nlp_model.h"
 
@@ -41,9 +43,19 @@ struct PolishOptions {
   /// gradient/Jacobian evaluations per Newton step (colours), e.g. a dense
   /// nonlinear objective of a large problem.
   int max_colors = 200;
+  /// Allow a start point that violates rows (the trust region's iterates
+  /// may, slightly): rows within active_tolerance of a bound, violated or
+  /// not, are pulled onto it. Off: x must be feasible and a violated row is
+  /// held at its value.
+  bool restore_violated_rows = false;
+  /// The polished point's objective may not exceed this (when finite)
+  /// instead of f(x) (plus rounding): from an infeasible x, feasibility may
+  /// cost objective; the caller passes its best feasible objective.
+  double objective_limit = std::numeric_limits<double>::infinity();
 };
 
-/// x must be feasible, with values and derivatives; `current` its
+/// x must be feasible (unless options.restore_violated_rows), with values
+/// and derivatives; `current` its
 /// certificate. Returns true and replaces x and *polished when a better
 /// certified point was found; otherwise leaves x untouched.
 [[nodiscard]] bool PolishKkt(const NlpModel& model, EvaluatedPoint& x,

@@ -19,6 +19,8 @@
 
 #include "engine_internal.h"
 #include "eqp_step.h"
+#include "kkt.h"
+#include "polish.h"
 
 namespace slp::internal {
 namespace {
@@ -139,6 +141,12 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   Outcome outcome{SolveStatus::kIterationLimit, "iteration limit reached"};
   const int max_iterations = o.termination.max_iterations;
   int lp_failures = 0;  // consecutive numerical LP failures
+  int polish_wait = 0, polish_backoff = 1;  // early polish (see options)
+  const double kkt_tol = o.termination.kkt_tolerance;
+  const auto kkt_good = [&](const KktEstimate& k) {
+    return k.residuals.computed() && k.residuals.stationarity <= kkt_tol &&
+           k.residuals.complementarity <= kkt_tol;
+  };
   for (int k = 1;; ++k) {
     if (k > max_iterations) break;
     if (ctx.TimeUp()) { outcome = {SolveStatus::kTimeLimit, "time limit reached"}; break; }
@@ -146,6 +154,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     rec.iteration = ctx.next_iteration;
     rec.phase1 = phase1;
     rec.objective = rec.objective_after_reset = x.f;
+    const double f_before = x.f;
     const int lp_before = lp.solves(), it_before = lp.total_iterations();
     ScaledBoxAround(model, x.x, radius, scale, lo, hi);
     const double h = model.L1Violation(x);
@@ -308,8 +317,49 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         ++ctx.next_iteration;
         break;
       }
-      if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
       ctx.OfferBest(x);
+      bool kkt_point = false;
+      if (!phase1 && t.polish && t.early_polish &&
+          f_before - x.f <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
+          --polish_wait <= 0) {
+        const bool x_feasible = model.IsFeasible(x);
+        const KktEstimate current = ComputeKkt(model, x, {}, {}, 1e-6);
+        KktEstimate polished;
+        PolishOptions po;
+        if (!x_feasible) {
+          // The iterate may creep with a row violated by a constant second-
+          // order amount (seen: 4e-8 for 300 iterations on a 1e4-segment
+          // path); Newton on the active set also pulls it onto its bound.
+          po.restore_violated_rows = true;
+          if (ctx.has_best) po.objective_limit = ctx.best.f + 1e-12 * (1.0 + std::abs(ctx.best.f));
+        }
+        EvaluatedPoint p = x;
+        if (x_feasible && kkt_good(current)) {
+          kkt_point = true;
+        } else if (PolishKkt(model, p, current, po, &polished) &&
+                   (kkt_good(polished) || merit(p) < merit(x))) {
+          x = std::move(p);
+          ctx.OfferBest(x);
+          rec.objective = rec.objective_after_reset = x.f;
+          rec.note += rec.note.empty() ? "Newton polish" : "; Newton polish";
+          kkt_point = kkt_good(polished);
+          polish_backoff = 1;
+        } else {
+          polish_backoff = std::min(2 * polish_backoff, 64);
+        }
+        polish_wait = polish_backoff;
+      }
+      if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
+      if (kkt_point) {
+        rec.feasible = true;
+        rec.max_violation = model.MaxViolation(x);
+        rec.lp_solves = lp.solves() - lp_before;
+        rec.lp_iterations = lp.total_iterations() - it_before;
+        (void)ctx.Record(rec, x);
+        ++ctx.next_iteration;
+        outcome = {SolveStatus::kConverged, "KKT conditions met (Newton polish on the active set)", true};
+        break;
+      }
     } else {
       // Shrink below the rejected step; a zero-length step (a failed
       // evaluation at the LP point) still shrinks the radius itself.

@@ -66,6 +66,9 @@ TEST(EqpStep, NonlinearObjectiveWithCurvedConstraint) {
   p.gu = {1.0};
   SolverOptions o = Tr(true);
   o.trust_region.second_order_nonlinear_rows = true;  // off by default
+  // The EQP step's own effect: without the in-loop Newton polish, which
+  // (on by default) ends the first-order method's tail too.
+  o.trust_region.early_polish = false;
   SolveResult r = Solve(p, o);
   EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
   EXPECT_NEAR(r.x[0], 2 / std::sqrt(5.0), 1e-7);
@@ -76,7 +79,9 @@ TEST(EqpStep, NonlinearObjectiveWithCurvedConstraint) {
   int second = 0;
   for (const IterationRecord& rec : r.history) second += rec.note == "second-order step";
   EXPECT_GT(second, 0);
-  SolveResult off = Solve(p, Tr(false));
+  SolverOptions first_order = Tr(false);
+  first_order.trust_region.early_polish = false;
+  SolveResult off = Solve(p, first_order);
   EXPECT_LE(r.iterations, off.iterations);
 }
 

@@ -383,8 +383,9 @@ TEST(Polish, AlreadyKktPoint) {
 
 // min -x - y  s.t.  x^2 + y^2 <= 1, y <= 0.5 (linear). From (0.99, 0.141)
 // on the circle the Newton step on {circle} heads for (0.707, 0.707) and
-// crosses y <= 0.5: the polish gives up and leaves x alone.
-TEST(Polish, NewtonWouldLeaveTheFeasibleSet) {
+// crosses y <= 0.5: the polish adds that row to the active set and runs
+// again, which ends at the optimum (sqrt(3)/2, 1/2) with both rows active.
+TEST(Polish, BlockingRowJoinsTheActiveSet) {
   PolishProblem prob;
   prob.n = 2;
   prob.xl = {-2, -2};
@@ -414,11 +415,84 @@ TEST(Polish, NewtonWouldLeaveTheFeasibleSet) {
   const EvaluatedPoint copy = x;
   const KktEstimate before = Certificate(model, x);
   KktEstimate after;
-  EXPECT_FALSE(PolishKkt(model, x, before, PolishOptions{}, &after));
-  EXPECT_EQ(x.x, copy.x);
-  EXPECT_EQ(x.f, copy.f);
-  EXPECT_EQ(x.g, copy.g);
-  EXPECT_EQ(x.gradient, copy.gradient);
+  ASSERT_TRUE(PolishKkt(model, x, before, PolishOptions{}, &after));
+  EXPECT_NEAR(x.x[0], std::sqrt(3.0) / 2.0, 1e-12);
+  EXPECT_NEAR(x.x[1], 0.5, 1e-12);
+  EXPECT_LT(x.f, copy.f);
+  EXPECT_TRUE(model.IsFeasible(x));
+  EXPECT_LE(std::max(after.residuals.stationarity, after.residuals.complementarity), 1e-10);
+  // Multipliers (L = f - y^T g): both rows at their upper bounds, y <= 0.
+  ASSERT_EQ(after.y.size(), 2u);
+  EXPECT_LT(after.y[0], 0.0);
+  EXPECT_LT(after.y[1], 0.0);
+}
+
+// The same problem with the cap as a column bound (y <= 0.5): the blocking
+// column is fixed at its bound and the polish ends at the same optimum.
+TEST(Polish, BlockingColumnIsFixedAtItsBound) {
+  PolishProblem prob;
+  prob.n = 2;
+  prob.xl = {-2, -2};
+  prob.xu = {2, 0.5};
+  prob.linear_objective = true;
+  prob.f = [](auto x) { return -x[0] - x[1]; };
+  prob.grad = [](auto, auto g) { g[0] = g[1] = -1.0; };
+  Row c;
+  c.cols = {0, 1};
+  c.value = [](auto x) { return x[0] * x[0] + x[1] * x[1]; };
+  c.gradient = [](auto x, auto g) {
+    g[0] = 2 * x[0];
+    g[1] = 2 * x[1];
+  };
+  c.upper = 1.0;
+  prob.rows = {c};
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  EvaluatedPoint x = At(model, {0.99, std::sqrt(1.0 - 0.99 * 0.99) - 1e-12});
+  ASSERT_TRUE(model.IsFeasible(x));
+  const KktEstimate before = Certificate(model, x);
+  KktEstimate after;
+  ASSERT_TRUE(PolishKkt(model, x, before, PolishOptions{}, &after));
+  EXPECT_NEAR(x.x[0], std::sqrt(3.0) / 2.0, 1e-12);
+  EXPECT_EQ(x.x[1], 0.5);
+  EXPECT_LE(std::max(after.residuals.stationarity, after.residuals.complementarity), 1e-10);
+}
+
+// From an infeasible start (the circle row violated by 1e-7) with
+// restore_violated_rows, the polish pulls the row onto its bound and ends
+// feasible; without it the start is refused.
+TEST(Polish, RestoresASlightlyViolatedRowWhenAsked) {
+  PolishProblem prob;
+  prob.n = 2;
+  prob.xl = {-2, -2};
+  prob.xu = {2, 2};
+  prob.linear_objective = true;
+  prob.f = [](auto x) { return -x[0] - x[1]; };
+  prob.grad = [](auto, auto g) { g[0] = g[1] = -1.0; };
+  Row c;
+  c.cols = {0, 1};
+  c.value = [](auto x) { return x[0] * x[0] + x[1] * x[1]; };
+  c.gradient = [](auto x, auto g) {
+    g[0] = 2 * x[0];
+    g[1] = 2 * x[1];
+  };
+  c.upper = 1.0;
+  prob.rows = {c};
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  const double r = std::sqrt(1.0 + 1e-7);
+  EvaluatedPoint x = At(model, {r * std::cos(0.7), r * std::sin(0.7)});
+  ASSERT_FALSE(model.IsFeasible(x));
+  const KktEstimate before = Certificate(model, x);
+  KktEstimate after;
+  EvaluatedPoint refused = x;
+  EXPECT_FALSE(PolishKkt(model, refused, before, PolishOptions{}, &after));
+  PolishOptions restore;
+  restore.restore_violated_rows = true;
+  ASSERT_TRUE(PolishKkt(model, x, before, restore, &after));
+  EXPECT_TRUE(model.IsFeasible(x));
+  EXPECT_NEAR(x.x[0], std::sqrt(0.5), 1e-10);
+  EXPECT_NEAR(x.x[1], std::sqrt(0.5), 1e-10);
 }
 
 // min (x-1)^2 + (y-1)^2  s.t.  x + y >= 2 - 1e-7: the row is within the

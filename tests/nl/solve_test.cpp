@@ -32,7 +32,6 @@ const std::map<std::string, std::string>& KnownFailures() {
       // quadratic hs268; f after 500 iterations as measured with it).
       {"growthls", "iteration limit (badly scaled exponential fit, f = 12.4)"},
       {"heart6ls", "iteration limit (f = 0.42; Ipopt itself needs 876 iterations)"},
-      {"watson", "iteration limit (f = 5.3e-4)"},
       // Constrained.
       {"hs116", "reported locally infeasible: the l1 trust region stalls at "
                 "max violation 1.2e-2 from the model's (infeasible) x0"},

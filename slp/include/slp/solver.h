@@ -133,6 +133,15 @@ struct TrustRegionOptions {
   /// Hessian) and keep the result only if it is feasible, not worse and
   /// better certified.
   bool polish = true;
+  /// Also try that polish during the iteration, once the objective creeps
+  /// (an accepted feasible iterate that lowered f by less than 1e-6
+  /// relative): near a non-vertex optimum SLP converges only linearly, with
+  /// the radius bounding every step, and Newton's method on the active set
+  /// ends the tail. A polished point is taken only under the polish's own
+  /// conditions (feasible, f not worse, better KKT certificate); the solve
+  /// stops there if its certificate meets termination.kkt_tolerance.
+  /// Failed attempts back off (wait 1, 2, 4, ... iterations).
+  bool early_polish = true;
   /// Second-order (EQP) step, as in SLQP: the LP's active rows and bound
   /// columns form a working set, an equality-constrained QP with the
   /// finite-difference Hessian of the Lagrangian (LP duals as multipliers,
