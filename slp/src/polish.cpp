@@ -616,16 +616,23 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
     // rows, those not on their bound at x0, which are the likely inactive
     // ones; failing those, the rows that ended outside.
     if (!over.empty()) {
-      bool any_slack = false;
+      // Prefer the rows that are both off their target at x0 and outside
+      // their allowance at the end (the conflicting group's weakly active
+      // members); on a long path releasing every row off its target at x0
+      // drops thousands of truly active ones.
+      std::vector<char> is_over(static_cast<std::size_t>(model.m()), 0);
+      for (int i : over) is_over[static_cast<std::size_t>(i)] = 1;
+      std::vector<int> slack_rows, both;
       for (std::size_t a = 0; a < as.rows.size(); ++a) {
         const int i = as.rows[a];
         const double t = as.target[a];
         if (std::abs(x.g[i] - t) > kRounding * (1.0 + std::abs(t))) {
-          wrong_rows.push_back(i);
-          any_slack = true;
+          slack_rows.push_back(i);
+          if (is_over[static_cast<std::size_t>(i)]) both.push_back(i);
         }
       }
-      if (!any_slack) wrong_rows.insert(wrong_rows.end(), over.begin(), over.end());
+      const std::vector<int>& chosen = !both.empty() ? both : !slack_rows.empty() ? slack_rows : over;
+      wrong_rows.insert(wrong_rows.end(), chosen.begin(), chosen.end());
     }
     if (!Release(as, wrong_rows, wrong_cols)) break;
   }
