@@ -127,7 +127,7 @@ class ClpBackend final : public LpBackend {
   void InvalidateMatrixCaches();
 
   void SetLimits(const LpSolveOptions& options);
-  void RunAlgorithm(LpAlgorithm algorithm);
+  void RunAlgorithm(LpAlgorithm algorithm, bool persist);
   LpStatus MapStatus();
   LpStatus SolveUnguarded(const LpSolveOptions& options);
   void DumpIfAsked();
@@ -151,6 +151,11 @@ class ClpBackend final : public LpBackend {
   bool pattern_dirty_ = false;   // an entry moved between zero and nonzero
   bool matrix_changed_ = false;  // values changed since the last solve
   bool has_basis_ = false;       // status array holds a basis worth reusing
+  // Keep CLP's work areas between warm dual solves (see RunAlgorithm).
+  bool persistent_ = [] {
+    const char* e = std::getenv("SLP_CLP_PERSIST");
+    return e == nullptr || std::string(e) != "0";
+  }();
   int iterations_ = 0;
   std::string last_error_;
 };
@@ -464,7 +469,16 @@ void ClpBackend::SetLimits(const LpSolveOptions& options) {
   model_.setMaximumSeconds(-1.0);
 }
 
-void ClpBackend::RunAlgorithm(LpAlgorithm algorithm) {
+// A warm dual solve keeps CLP's work arrays and factorization between calls
+// (startFinishOptions 1), reuses the pivot order of the last factorization
+// (2: valid while the number of rows is the same, even after coefficient
+// changes, which CLP then refactorizes in that order) and skips rebuilding
+// what whatsChanged marks unchanged (4: scaling, row copy and matrix checks
+// while MATRIX_SAME stays set; InvalidateMatrixCaches clears it whenever a
+// coefficient changes). Profiled at 1e4 columns: 40-50 % of a warm LP was
+// that set-up. SLP_CLP_PERSIST=0 turns it off (for comparison).
+void ClpBackend::RunAlgorithm(LpAlgorithm algorithm, bool persist) {
+  const int keep = persist ? 1 | 2 | 4 : 0;
   switch (algorithm) {
     case LpAlgorithm::kPrimal:
       model_.primal();
@@ -484,7 +498,7 @@ void ClpBackend::RunAlgorithm(LpAlgorithm algorithm) {
     }
     case LpAlgorithm::kAuto:  // dual both warm and from the slack basis
     case LpAlgorithm::kDual:
-      model_.dual();
+      model_.dual(0, keep);
       return;
   }
 }
@@ -535,10 +549,11 @@ LpStatus ClpBackend::SolveUnguarded(const LpSolveOptions& options) {
     return LpStatus::kError;
   }
   PrepareMatrix();
-  if (!options.warm_start || !has_basis_) model_.allSlackBasis(true);
+  const bool warm = options.warm_start && has_basis_;
+  if (!warm) model_.allSlackBasis(true);
   SetLimits(options);
   DumpIfAsked();
-  RunAlgorithm(options.algorithm);
+  RunAlgorithm(options.algorithm, warm && persistent_);
   iterations_ = model_.numberIterations();
   has_basis_ = model_.statusExists();
   return MapStatus();
