@@ -13,11 +13,34 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <sstream>
 
 #include "commands.h"
 
+namespace {
+
+// Out of memory must end with a message, not an abort. nlohmann::json's
+// destructor allocates (it flattens nested values on a heap stack), so a
+// bad_alloc thrown while parsing a huge file used to be followed by a
+// second one during unwinding, inside a noexcept destructor: terminate.
+// The first failed allocation therefore frees this reserve before the
+// bad_alloc is thrown, so that unwinding has memory to work with.
+char* g_memory_reserve = nullptr;
+void ReleaseReserveAndThrow() {
+  if (g_memory_reserve != nullptr) {
+    delete[] g_memory_reserve;
+    g_memory_reserve = nullptr;
+  }
+  std::set_new_handler(nullptr);
+  throw std::bad_alloc();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  g_memory_reserve = new char[64u << 20];
+  std::set_new_handler(ReleaseReserveAndThrow);
   CLI::App app{"pathplan: minimum-time Cartesian path planning on the SLP engine"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "pathplan 0.1.0");
@@ -84,6 +107,10 @@ int main(int argc, char** argv) {
     if (*sm) return pathplan::RunSample(sample, std::cout);
     if (*pl) return pathplan::RunPlot(plot, std::cout);
     if (*g) return pathplan::RunGenerate(generate, std::cout);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "pathplan: out of memory (a path of 1e6 segments needs about 4 GB to read "
+                 "and solve; see docs/reliability.md)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "pathplan: " << e.what() << "\n";
     return 1;

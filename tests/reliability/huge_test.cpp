@@ -90,4 +90,38 @@ TEST(Huge, AppSolveWithSmallTimeLimitEndsWithClearStatus) {
   std::filesystem::remove_all(dir);
 }
 
+// Out of memory (a virtual-memory limit far below what the path needs):
+// one clear line and exit status 1, never an abort. Before: nlohmann's
+// destructor threw a second bad_alloc while unwinding, and terminate().
+// Not under the sanitizers (their shadow memory needs a huge address
+// space, which the limit forbids).
+TEST(Huge, OutOfMemoryEndsWithAClearMessage) {
+  if (SLP_SANITIZED) GTEST_SKIP() << "ulimit -v and ASan do not mix";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("slp-oom-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "huge.json").string();
+  slp::path::WritePathFile(slp::path::GenerateRandomPath(200000, 3), file);
+  for (const char* limit_kb : {"250000", "600000"}) {  // while reading, while solving
+    const std::string cmd = std::string("ulimit -v ") + limit_kb + "; " + SLP_PATHPLAN_EXE +
+                            " solve " + file + " --quiet --time-limit 5 > " +
+                            (dir / "log.txt").string() + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(rc)) << "pathplan died: " << rc << " (limit " << limit_kb << " kB)";
+    std::ifstream log(dir / "log.txt");
+    std::stringstream text;
+    text << log.rdbuf();
+    const int code = WEXITSTATUS(rc);
+    // Either it fits (0/2 with a schedule) or it says it ran out of memory.
+    if (code == 1) {
+      EXPECT_NE(text.str().find("pathplan: out of memory"), std::string::npos) << text.str();
+    } else {
+      EXPECT_TRUE(code == 0 || code == 2) << "exit " << code << "\n" << text.str();
+    }
+    EXPECT_EQ(text.str().find("terminate called"), std::string::npos) << text.str();
+    std::cout << "limit " << limit_kb << " kB: exit " << code << "\n";
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
