@@ -26,7 +26,7 @@ struct PlanSettings {
   double step_bound_tau = 1.0;       ///< MAP start bound for every tau, s.
   /// Stop rule; unset: the paper's for MAP/DAPA, tolerance for TR.
   std::optional<slp::StopRule> stop;
-  /// Row form; unset: paper form for MAP/DAPA, ratio for TR.
+  /// Row form; unset: ratio for every algorithm (`pathplan paper` sets the paper's).
   std::optional<slp::path::RowForm> row_form;
   bool restoration = false;          ///< MAP/DAPA Gauss-Newton restoration.
   int max_iterations = 500;          ///< Iteration limit.
