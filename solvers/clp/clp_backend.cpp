@@ -45,6 +45,10 @@ namespace {
 // Bounds at or beyond this magnitude are infinite, as in CLP itself (CLP's
 // infinity is COIN_DBL_MAX; OSI's getInfinity() for CLP is the same).
 constexpr double kInfiniteBound = 1e30;
+// CLP asserts |c_j| < 1e25 when it builds its work arrays (createRim; an
+// abort in Debian's build, found by fuzz_nl): such a cost is refused.
+constexpr double kMaxCost = 1e25;
+bool CostInRange(double c) { return std::isfinite(c) && std::fabs(c) < kMaxCost; }
 
 double ToClpBound(double value) {
   if (value >= kInfiniteBound) return COIN_DBL_MAX;
@@ -184,8 +188,9 @@ bool ClpBackend::ValidateModel(const LpModel& m) {
     return Fail("Load: objective has " + std::to_string(m.objective.size()) +
                 " entries, expected " + std::to_string(n));
   for (size_t j = 0; j < n; ++j)
-    if (!std::isfinite(m.objective[j]))
-      return Fail("Load: objective[" + std::to_string(j) + "] is not finite");
+    if (!CostInRange(m.objective[j]))
+      return Fail("Load: objective[" + std::to_string(j) + "] = " +
+                  std::to_string(m.objective[j]) + " is not finite or beyond CLP's 1e25");
   if (!ValidateBounds("Load: column", m.col_lower, m.col_upper, m.num_cols) ||
       !ValidateBounds("Load: row", m.row_lower, m.row_upper, m.num_rows))
     return false;
@@ -411,8 +416,9 @@ bool ClpBackend::SetObjective(std::span<const double> c) {
     return Fail("SetObjective: size " + std::to_string(c.size()) +
                 ", expected " + std::to_string(num_cols_));
   for (size_t j = 0; j < c.size(); ++j)
-    if (!std::isfinite(c[j]))
-      return Fail("SetObjective: c[" + std::to_string(j) + "] is not finite");
+    if (!CostInRange(c[j]))
+      return Fail("SetObjective: c[" + std::to_string(j) + "] = " + std::to_string(c[j]) +
+                  " is not finite or beyond CLP's 1e25");
   std::copy(c.begin(), c.end(), model_.objective());
   MarkChanged(OBJECTIVE_SAME);
   return true;

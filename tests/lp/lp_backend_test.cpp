@@ -329,6 +329,18 @@ TEST(ClpBackendTest, RejectsBadModels) {
   m = TwoByTwo();
   m.col_lower[0] = 1e30;
   expect_rejected(m, "+1e30 lower bound");
+  // CLP asserts |c| < 1e25 (fuzz_nl: a gradient of 1e26 in a certificate LP).
+  m = TwoByTwo();
+  m.objective[1] = -1e26;
+  expect_rejected(m, "cost beyond 1e25");
+  {
+    auto loaded = Loaded(TwoByTwo());
+    std::vector<double> c = TwoByTwo().objective;
+    c[0] = 3e25;
+    EXPECT_FALSE(loaded->SetObjective(c));
+    EXPECT_NE(loaded->last_error().find("1e25"), std::string::npos) << loaded->last_error();
+    EXPECT_EQ(loaded->Solve({}), LpStatus::kOptimal) << "the old objective is kept";
+  }
   {
     auto loaded = Loaded(TwoByTwo());
     std::vector<double> lo(2, -kInf), up(2, -2e30);
