@@ -29,6 +29,7 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   o.trust_region.use_reset = o.use_reset && s.algorithm == Algorithm::kTrustRegion;
   o.dapa.contraction_factor = s.lambda;
   o.restoration = s.restoration;
+  if (s.first_lp_barrier) o.trust_region.first_lp_algorithm = slp::LpAlgorithm::kBarrier;
   o.termination.rule = StopRuleOf(s);
   o.termination.max_iterations = s.max_iterations;
   o.termination.time_limit = s.time_limit;

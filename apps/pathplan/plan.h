@@ -29,6 +29,7 @@ struct PlanSettings {
   /// Row form; unset: ratio for every algorithm (`pathplan paper` sets the paper's).
   std::optional<slp::path::RowForm> row_form;
   bool restoration = false;          ///< MAP/DAPA Gauss-Newton restoration.
+  bool first_lp_barrier = false;     ///< TR: first LP by barrier (crossover).
   int max_iterations = 500;          ///< Iteration limit.
   double time_limit = 60.0;          ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.

@@ -21,6 +21,7 @@
 #include "eqp_step.h"
 #include "kkt.h"
 #include "polish.h"
+#include "restoration.h"
 
 namespace slp::internal {
 namespace {
@@ -142,6 +143,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   const int max_iterations = o.termination.max_iterations;
   int lp_failures = 0;  // consecutive numerical LP failures
   int polish_wait = 0, polish_backoff = 1;  // early polish (see options)
+  int restore_wait = 0, restore_backoff = 1;  // restore_infeasible_iterates
   const double kkt_tol = o.termination.kkt_tolerance;
   const auto kkt_good = [&](const KktEstimate& k) {
     return k.residuals.computed() && k.residuals.stationarity <= kkt_tol &&
@@ -162,7 +164,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       outcome = {SolveStatus::kLpFailure, lp.last_error()};
       break;
     }
-    LpStatus status = SolveWithRetry(lp, ctx.LpOptions());
+    LpSolveOptions first_options = ctx.LpOptions();
+    if (lp.solves() == 0) first_options.algorithm = t.first_lp_algorithm;
+    LpStatus status = SolveWithRetry(lp, first_options);
     double lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : 0.0;
     // Steering: ask the LP to remove at least a fraction of the linearised
     // infeasibility that is removable inside this box.
@@ -318,6 +322,25 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         break;
       }
       ctx.OfferBest(x);
+      if (!phase1 && t.restore_infeasible_iterates && !model.IsFeasible(x) && --restore_wait <= 0) {
+        EvaluatedPoint r = x;
+        if (RestoreFeasibility(model, r, RestorationOptions{}) &&
+            (!ctx.has_best || r.f < ctx.best.f)) {
+          const bool better_merit = merit(r) < merit(x);
+          if (model.EvaluateDerivatives(r)) {
+            ctx.OfferBest(r);
+            if (better_merit) {
+              x = std::move(r);
+              rec.objective = rec.objective_after_reset = x.f;
+              rec.note += rec.note.empty() ? "restored" : "; restored";
+            }
+          }
+          restore_backoff = 1;
+        } else {
+          restore_backoff = std::min(2 * restore_backoff, 32);
+        }
+        restore_wait = restore_backoff;
+      }
       bool kkt_point = false;
       if (!phase1 && t.polish && t.early_polish &&
           f_before - x.f <= 1e-6 * std::max(1.0, std::abs(x.f)) &&

@@ -74,7 +74,9 @@ TEST(EqpStep, NonlinearObjectiveWithCurvedConstraint) {
   EXPECT_NEAR(r.x[0], 2 / std::sqrt(5.0), 1e-7);
   EXPECT_NEAR(r.x[1], 1 / std::sqrt(5.0), 1e-7);
   const double fstar = (std::sqrt(5.0) - 1) * (std::sqrt(5.0) - 1);
-  EXPECT_NEAR(r.objective, fstar, 1e-9);
+  // Feasible means x^2 + y^2 <= 1 + 2e-9 (absolute + relative tolerance),
+  // and the multiplier is sqrt5 - 1: f may sit up to 2.5e-9 below f*.
+  EXPECT_NEAR(r.objective, fstar, 2.5e-9);
   EXPECT_TRUE(r.feasible);
   int second = 0;
   for (const IterationRecord& rec : r.history) second += rec.note == "second-order step";

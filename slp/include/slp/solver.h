@@ -142,6 +142,20 @@ struct TrustRegionOptions {
   /// stops there if its certificate meets termination.kkt_tolerance.
   /// Failed attempts back off (wait 1, 2, 4, ... iterations).
   bool early_polish = true;
+  /// After an accepted infeasible iterate, try a Gauss-Newton projection
+  /// onto the violated rows (the restoration of MAP/DAPA). A feasible result
+  /// is offered as the best point so far and, if it lowers the penalty
+  /// function, becomes the iterate. On a long path the iterates can stay
+  /// infeasible (a few corners each violated by ~1e-8) for hundreds of
+  /// iterations, and a time limit then returned the start point. Failed
+  /// attempts back off (1, 2, 4, ... 32 iterations).
+  bool restore_infeasible_iterates = true;
+  /// Algorithm of the first LP (from CLP's slack basis; later LPs are warm
+  /// dual simplex). kBarrier (with crossover) measured on random paths:
+  /// first iteration at 1e5 segments 75 s -> 33 s, at 1e4 1.7 s -> 1.0 s;
+  /// whole solves 3000 segments 1.38 s -> 0.92 s, 1e4 30.3 s -> 33.1 s
+  /// (another path to the same ET). Default: the dual simplex (kAuto).
+  LpAlgorithm first_lp_algorithm = LpAlgorithm::kAuto;
   /// Second-order (EQP) step, as in SLQP: the LP's active rows and bound
   /// columns form a working set, an equality-constrained QP with the
   /// finite-difference Hessian of the Lagrangian (LP duals as multipliers,
