@@ -159,11 +159,38 @@ std::string CheckSchedule(const slp::path::PathSpec& spec, const slp::path::Sche
                          rep.max_angular_velocity_ratio, rep.max_angular_acceleration_ratio};
     // Rounding allowance of the sampled velocities (see checks.h).
     const double eps = std::numeric_limits<double>::epsilon();
+    // The sampler forms a blend's acceleration as (v_{j+1} - v_j) / (2 tau)
+    // in double: at a nearly collinear corner the difference loses digits
+    // (seen: sampled K_a ratio 1 + 1.9e-7 where the long-double
+    // recomputation gives 1 + 1e-15). Its rounding error is at most a few
+    // eps (|v_j| + |v_{j+1}|) / (2 tau K_a) of the limit; the recomputed
+    // check above holds those blends to 1e-9.
+    double acc_allowance[2] = {0.0, 0.0};
+    {
+      const auto& T = check_schedule->segment_times;
+      const auto& tau = check_schedule->blend_half_times;
+      const auto speed = [&](int i, bool angular) {  // segment i = 1..m, 0 outside
+        if (i < 1 || i > m) return 0.0;
+        const double d = angular ? std::abs(spec.angles[i - 1])
+                                 : (spec.positions[i] - spec.positions[i - 1]).norm();
+        return d / T[i - 1];
+      };
+      for (int j = 0; j <= m; ++j) {
+        if (!(tau[j] > 0.0)) continue;
+        for (int a = 0; a < 2; ++a) {
+          const double limit = a == 0 ? check_spec->limits.linear_acceleration
+                                      : check_spec->limits.angular_acceleration;
+          const double bound =
+              8 * eps * (speed(j, a == 1) + speed(j + 1, a == 1)) / (2.0 * tau[j] * limit);
+          acc_allowance[a] = std::max(acc_allowance[a], bound);
+        }
+      }
+    }
     const double allowance[4] = {
         8 * eps * rep.duration * rep.max_linear_acceleration / spec.limits.linear_velocity * c_scale,
-        0.0,
+        acc_allowance[0],
         8 * eps * rep.duration * rep.max_angular_acceleration / spec.limits.angular_velocity * c_scale,
-        0.0};
+        acc_allowance[1]};
     for (int k = 0; k < 4; ++k)
       if (!(out.sampled_ratio[k] <= 1 + tol + allowance[k]))
         note(std::string("sampled ratio to ") + kLimitName[k] + " = " + Fmt(out.sampled_ratio[k]));

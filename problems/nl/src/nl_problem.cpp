@@ -206,6 +206,13 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
   }
   if (h.nlvb > h.nlvc || h.nlvb > h.nlvo) bad("nonlinear variable counts");
   if (h.nwv < 0 || h.nfunc < 0) bad("negative count");
+  if (h.nwv > h.n_var) bad("network variables exceed variables");
+  // Imported (external) functions would need their library (funcadd);
+  // a huge count also made fg_read_ASL segfault (fuzz_nl).
+  if (h.nfunc > 0) {
+    throw NlError(path + ": the model uses " + std::to_string(h.nfunc) +
+                  " imported (external) function(s), which this reader does not load");
+  }
   if (h.nbv < 0 || h.niv < 0 || h.nlvbi < 0 || h.nlvci < 0 || h.nlvoi < 0 ||
       static_cast<long>(h.nbv) + h.niv + h.nlvbi + h.nlvci + h.nlvoi >
           h.n_var) {
