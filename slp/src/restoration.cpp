@@ -130,7 +130,10 @@ bool MinNormSolve(const NlpModel& model, const EvaluatedPoint& p,
 
 /// One Gauss-Newton step at p (values and derivatives present) for rows.
 bool GaussNewtonStep(const NlpModel& model, const EvaluatedPoint& p,
-                     const std::vector<int>& rows, std::vector<double>& d) {
+                     const std::vector<int>& violated, const std::vector<int>& hold,
+                     std::vector<double>& d) {
+  std::vector<int> rows(violated);
+  rows.insert(rows.end(), hold.begin(), hold.end());
   const int n = model.n();
   const std::vector<double>& xl = model.x_lower();
   const std::vector<double>& xu = model.x_upper();
@@ -138,8 +141,8 @@ bool GaussNewtonStep(const NlpModel& model, const EvaluatedPoint& p,
   const std::vector<int>& start = model.row_entry_start();
   const std::vector<int>& entries = model.row_entries();
 
-  std::vector<double> rhs(rows.size());
-  for (std::size_t r = 0; r < rows.size(); ++r) {
+  std::vector<double> rhs(rows.size(), 0.0);  // held rows: J_i d = 0
+  for (std::size_t r = 0; r < violated.size(); ++r) {
     const int i = rows[r];
     rhs[r] = ViolatedBound(model, i, p.g[i]) - p.g[i];
   }
@@ -210,12 +213,27 @@ bool RestoreFeasibility(const NlpModel& model, EvaluatedPoint& trial,
   }
   double violation = model.L1Violation(current);
   std::vector<double> d;
+  std::vector<int> hold;
+  const auto tight_rows = [&](const EvaluatedPoint& p) {
+    hold.clear();
+    if (!options.hold_active_rows) return;
+    const std::vector<double>& lo = model.g_lower();
+    const std::vector<double>& up = model.g_upper();
+    for (int i = 0; i < m; ++i) {
+      if (model.RowViolation(i, p.g[i]) > 0.0) continue;  // violated: in rows
+      const double v = p.g[i];
+      const bool at_lo = std::isfinite(lo[i]) && v - lo[i] <= options.hold_tolerance * (1.0 + std::abs(lo[i]));
+      const bool at_up = std::isfinite(up[i]) && up[i] - v <= options.hold_tolerance * (1.0 + std::abs(up[i]));
+      if (at_lo || at_up) hold.push_back(i);
+    }
+  };
   for (int step = 0; step < options.max_steps; ++step) {
     if (step > 0) {
       model.ViolatedRows(current, rows);
       if (rows.empty()) return false;  // rows fine but still infeasible (columns)
     }
-    if (!GaussNewtonStep(model, current, rows, d)) return false;
+    tight_rows(current);
+    if (!GaussNewtonStep(model, current, rows, hold, d)) return false;
 
     EvaluatedPoint next;
     next.x.resize(n);

@@ -16,6 +16,13 @@ struct RestorationOptions {
   double max_violation = 1e-2;///< Only try when the trial violates by at most
                               ///< this (relative to 1 + |bound|).
   int max_rows = 1 << 30;     ///< Only try when at most this many rows fail.
+  /// Also hold the rows that sit on a bound (within hold_tolerance of it,
+  /// relative to 1 + |bound|) to first order (J_i d = 0), so that the step
+  /// onto the violated rows does not push tight neighbours out (on a long
+  /// path a corner's repair otherwise violated the next corner's row or a
+  /// blend cap (19)/(20), and the projection never converged).
+  bool hold_active_rows = false;
+  double hold_tolerance = 1e-9;
 };
 
 /// Tries to move `trial` (values present) onto the feasible set. On success

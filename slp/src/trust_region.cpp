@@ -324,7 +324,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       ctx.OfferBest(x);
       if (!phase1 && t.restore_infeasible_iterates && !model.IsFeasible(x) && --restore_wait <= 0) {
         EvaluatedPoint r = x;
-        if (RestoreFeasibility(model, r, RestorationOptions{}) &&
+        RestorationOptions ro;
+        ro.hold_active_rows = true;
+        ro.max_steps = 5;
+        if (RestoreFeasibility(model, r, ro) &&
             (!ctx.has_best || r.f < ctx.best.f)) {
           const bool better_merit = merit(r) < merit(x);
           if (model.EvaluateDerivatives(r)) {
