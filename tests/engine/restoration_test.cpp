@@ -262,3 +262,40 @@ TEST(Restoration, DerivativesPresentAreReused) {
 }
 
 }  // namespace
+
+namespace {
+
+// Row 0: x0 - x1 <= 0, tight at x0 = x1 = 0.999; row 1: x0 >= 1, violated.
+// The minimum-norm step onto row 1 alone is (1e-3, 0) and pushes row 0 out;
+// holding row 0 (J_0 d = 0) gives (1e-3, 1e-3), feasible in one step.
+TEST(Restoration, HoldingTightRowsKeepsThemFeasible) {
+  RowsProblem prob;
+  prob.m = 2;
+  prob.gl = {-kInfinity, 1.0};
+  prob.gu = {0.0, kInfinity};
+  prob.cons = [](std::span<const double> x, std::span<double> g) {
+    g[0] = x[0] - x[1];
+    g[1] = x[0];
+  };
+  prob.jac = [](std::span<const double>, std::span<double> v) {
+    v[0] = 1.0;
+    v[1] = -1.0;
+    v[2] = 1.0;
+    v[3] = 0.0;
+  };
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  RestorationOptions one_step;
+  one_step.max_steps = 1;
+  EvaluatedPoint plain = Values(model, {0.999, 0.999});
+  EXPECT_FALSE(RestoreFeasibility(model, plain, one_step));
+  RestorationOptions hold = one_step;
+  hold.hold_active_rows = true;
+  EvaluatedPoint held = Values(model, {0.999, 0.999});
+  ASSERT_TRUE(RestoreFeasibility(model, held, hold));
+  EXPECT_TRUE(model.IsFeasible(held));
+  EXPECT_NEAR(held.x[0], 1.0, 1e-12);
+  EXPECT_NEAR(held.x[1], 1.0, 1e-12);
+}
+
+}  // namespace
