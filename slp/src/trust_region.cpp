@@ -226,6 +226,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     lp_failures = 0;
     EvaluatedPoint trial;
     trial.x.assign(lp.x().begin(), lp.x().end());
+    // CLP meets column bounds only to its primal tolerance (1e-7); the
+    // bounds are exact (a T_i below T_min by 1e-8 relative was accepted).
+    model.ProjectOnBounds(trial.x);
     double grad_d = 0.0;
     for (int j = 0; j < n; ++j) grad_d += x.gradient[j] * (trial.x[j] - x.x[j]);
     const double phi = merit(x);
@@ -290,6 +293,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       if (lp.Relinearize(shifted) && lp.Solve(ctx.LpOptions()) == LpStatus::kOptimal) {
         EvaluatedPoint corrected;
         corrected.x.assign(lp.x().begin(), lp.x().end());
+        // CLP meets column bounds only to its primal tolerance (1e-7); the
+        // bounds are exact (a T_i below T_min by 1e-8 relative was accepted).
+        model.ProjectOnBounds(corrected.x);
         if (model.EvaluateValues(corrected)) {
           const double r2 = (phi - merit(corrected)) / pred;
           if (r2 >= t.accept_ratio && InfNormDiff(corrected.x, x.x) <= 2.0 * radius) {
