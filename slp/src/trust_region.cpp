@@ -344,10 +344,11 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
               rec.note += rec.note.empty() ? "restored" : "; restored";
             }
           }
-          restore_backoff = 1;
-        } else {
-          restore_backoff = std::min(2 * restore_backoff, 32);
         }
+        // Success or not, wait 1, 2, 4, ... 32 iterations before the next
+        // try: each costs a sparse QR on the violated and tight rows (at 1e4
+        // segments trying after every success took 25 % of the solve).
+        restore_backoff = std::min(2 * restore_backoff, 32);
         restore_wait = restore_backoff;
       }
       bool kkt_point = false;

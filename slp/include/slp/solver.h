@@ -147,8 +147,8 @@ struct TrustRegionOptions {
   /// is offered as the best point so far and, if it lowers the penalty
   /// function, becomes the iterate. On a long path the iterates can stay
   /// infeasible (a few corners each violated by ~1e-8) for hundreds of
-  /// iterations, and a time limit then returned the start point. Failed
-  /// attempts back off (1, 2, 4, ... 32 iterations).
+  /// iterations, and a time limit then returned the start point. Attempts
+  /// back off (1, 2, 4, ... 32 iterations apart).
   bool restore_infeasible_iterates = true;
   /// Algorithm of the first LP (from CLP's slack basis; later LPs are warm
   /// dual simplex). kBarrier (with crossover) measured on random paths:
