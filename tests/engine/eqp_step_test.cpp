@@ -66,9 +66,11 @@ TEST(EqpStep, NonlinearObjectiveWithCurvedConstraint) {
   p.gu = {1.0};
   SolverOptions o = Tr(true);
   o.trust_region.second_order_nonlinear_rows = true;  // off by default
-  // The EQP step's own effect: without the in-loop Newton polish, which
-  // (on by default) ends the first-order method's tail too.
+  // The EQP step's own effect: without the in-loop Newton polish and the
+  // restoration of infeasible iterates (both on by default), which change
+  // the first-order method's path and end its tail too.
   o.trust_region.early_polish = false;
+  o.trust_region.restore_infeasible_iterates = false;
   SolveResult r = Solve(p, o);
   EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
   EXPECT_NEAR(r.x[0], 2 / std::sqrt(5.0), 1e-7);
@@ -83,6 +85,7 @@ TEST(EqpStep, NonlinearObjectiveWithCurvedConstraint) {
   EXPECT_GT(second, 0);
   SolverOptions first_order = Tr(false);
   first_order.trust_region.early_polish = false;
+  first_order.trust_region.restore_infeasible_iterates = false;
   SolveResult off = Solve(p, first_order);
   EXPECT_LE(r.iterations, off.iterations);
 }
