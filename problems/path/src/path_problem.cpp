@@ -42,9 +42,18 @@ inline RowGradient3 PaperMiddleGradient(double a, double b, double tau,
 // (p/b^2 + q/a^2 - 2c/(ab)) / (4 L^2) - tau^2, but with the velocity change
 // formed as a vector difference, so it keeps its digits at a nearly
 // collinear corner where the expanded form cancels (and can go negative).
+// In long double: at a corner where |v^{i+1} - v^i| is 1e-7 of |v| the
+// difference loses 7 digits, and in double the row was off by ~5e-9
+// relative to the limit (the validator's long-double recomputation found
+// schedules 6.8e-9 over K_a that these rows called feasible).
 inline double VectorMiddle(double a, double b, double tau, const Eigen::Vector3d& u,
                            const Eigen::Vector3d& w, double inv_four_l2) {
-  return (u / b - w / a).squaredNorm() * inv_four_l2 - tau * tau;
+  long double sq = 0.0L;
+  for (int k = 0; k < 3; ++k) {
+    const long double d = static_cast<long double>(u[k]) / b - static_cast<long double>(w[k]) / a;
+    sq += d * d;
+  }
+  return static_cast<double>(sq * inv_four_l2 - static_cast<long double>(tau) * tau);
 }
 inline RowGradient3 VectorMiddleGradient(double a, double b, double tau,
                                          const Eigen::Vector3d& u,
@@ -433,23 +442,28 @@ void PathProblem::BlendAccelerations(std::span<const double> x, int j,
   // v^j and v^{j+1} with v^0 = v^{m+1} = 0 (the hand starts and ends at
   // rest); forming the difference of vectors avoids the cancellation in
   // T^2 D^2 + T^2 D^2 - 2 T T C when consecutive velocities nearly agree.
-  Eigen::Vector3d dv = Eigen::Vector3d::Zero();
-  Eigen::Vector3d dw = Eigen::Vector3d::Zero();
-  if (j < m_) {
-    dv += step_[j] / x[j];
-    dw += turn_[j] / x[j];
-  }
-  if (j > 0) {
-    dv -= step_[j - 1] / x[j - 1];
-    dw -= turn_[j - 1] / x[j - 1];
+  // (In long double, as VectorMiddle, for the same cancellation.)
+  long double dv2 = 0.0L, dw2 = 0.0L;
+  for (int k = 0; k < 3; ++k) {
+    long double dv = 0.0L, dw = 0.0L;
+    if (j < m_) {
+      dv += static_cast<long double>(step_[j][k]) / x[j];
+      dw += static_cast<long double>(turn_[j][k]) / x[j];
+    }
+    if (j > 0) {
+      dv -= static_cast<long double>(step_[j - 1][k]) / x[j - 1];
+      dw -= static_cast<long double>(turn_[j - 1][k]) / x[j - 1];
+    }
+    dv2 += dv * dv;
+    dw2 += dw * dw;
   }
   const double tau = x[m_ + j];
-  const auto acceleration = [tau](double change) {
-    if (change == 0.0) return 0.0;
-    return tau > 0.0 ? change / (2.0 * tau) : kInfinity;
+  const auto acceleration = [tau](long double change2) {
+    if (change2 == 0.0L) return 0.0;
+    return tau > 0.0 ? static_cast<double>(std::sqrt(change2) / (2.0L * tau)) : kInfinity;
   };
-  linear = acceleration(dv.norm());
-  angular = acceleration(dw.norm());
+  linear = acceleration(dv2);
+  angular = acceleration(dw2);
 }
 
 Schedule PathProblem::FeasibleStart() const {
