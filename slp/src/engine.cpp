@@ -201,8 +201,10 @@ KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x, const Outcome& o
     if (KktBetter(k, best)) best = std::move(k);
   };
   if (!outcome.lp_y.empty()) consider(ComputeKkt(ctx.model, x, outcome.lp_y, outcome.lp_z, 1e-6));
+  // The certificate LPs can take as long as an iteration (tens of seconds
+  // at 1e5 segments): not once the time limit has passed.
   for (double box : {1e-4, 1e-7}) {
-    if (good(best)) break;
+    if (good(best) || ctx.TimeUp()) break;
     consider(CertifyInBox(ctx, x, box));
   }
   if (!good(best)) consider(ComputeKkt(ctx.model, x, {}, {}, 1e-6));  // least squares

@@ -144,6 +144,13 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   int lp_failures = 0;  // consecutive numerical LP failures
   int polish_wait = 0, polish_backoff = 1;  // early polish (see options)
   int restore_wait = 0, restore_backoff = 1;  // restore_infeasible_iterates
+  // Neither the polish nor the restoration watches the clock: start one only
+  // if the time left exceeds what the last one of its kind took (at 1e5
+  // segments the 900 s limit was overrun by 150 s).
+  double polish_seconds = 0.0, restore_seconds = 0.0;
+  const auto time_for = [&](double last) {
+    return o.termination.time_limit - ctx.Elapsed() > 2.0 * last;
+  };
   const double kkt_tol = o.termination.kkt_tolerance;
   const auto kkt_good = [&](const KktEstimate& k) {
     return k.residuals.computed() && k.residuals.stationarity <= kkt_tol &&
@@ -328,7 +335,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         break;
       }
       ctx.OfferBest(x);
-      if (!phase1 && t.restore_infeasible_iterates && !model.IsFeasible(x) && --restore_wait <= 0) {
+      if (!phase1 && t.restore_infeasible_iterates && !model.IsFeasible(x) && --restore_wait <= 0 &&
+          time_for(restore_seconds)) {
+        const double restore_start = ctx.Elapsed();
         EvaluatedPoint r = x;
         RestorationOptions ro;
         ro.hold_active_rows = true;
@@ -350,11 +359,13 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         // segments trying after every success took 25 % of the solve).
         restore_backoff = std::min(2 * restore_backoff, 32);
         restore_wait = restore_backoff;
+        restore_seconds = ctx.Elapsed() - restore_start;
       }
       bool kkt_point = false;
       if (!phase1 && t.polish && t.early_polish &&
           f_before - x.f <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
-          --polish_wait <= 0) {
+          --polish_wait <= 0 && time_for(polish_seconds)) {
+        const double polish_start = ctx.Elapsed();
         const bool x_feasible = model.IsFeasible(x);
         const KktEstimate current = ComputeKkt(model, x, {}, {}, 1e-6);
         KktEstimate polished;
@@ -381,6 +392,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
           polish_backoff = std::min(2 * polish_backoff, 64);
         }
         polish_wait = polish_backoff;
+        polish_seconds = ctx.Elapsed() - polish_start;
       }
       if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
       if (kkt_point) {
