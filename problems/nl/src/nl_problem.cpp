@@ -739,6 +739,23 @@ int GuardedFgRead(ASL* asl, FILE* nl) {
   return rc;
 }
 
+// Evaluations: ASL reports most errors through nerror, but some paths exit
+// (deriv_errchk_ASL from jac1val_ASL, found by fuzz_nl after 943 000 runs).
+// f must hold only trivially destructible state (a lambda capturing
+// references): the longjmp back skips ASL's C frames and f's own.
+template <class F>
+bool GuardedEval(F&& f) {
+  std::jmp_buf jb;
+  g_mainexit_jump = &jb;
+  if (setjmp(jb) != 0) {
+    g_mainexit_jump = nullptr;
+    return false;
+  }
+  f();
+  g_mainexit_jump = nullptr;
+  return true;
+}
+
 /// Redirects ASL's Stderr into memory while alive.
 class StderrCapture {
  public:
@@ -1052,7 +1069,9 @@ EvalStatus NlProblem::objective(std::span<const double> x, double& f) const {
   }
   ASL* asl = impl_->Use(x);
   fint nerror = 0;
-  double value = asl->p.Objval(asl, 0, impl_->xbuf.data(), &nerror);
+  double value = 0.0;
+  if (!GuardedEval([&] { value = asl->p.Objval(asl, 0, impl_->xbuf.data(), &nerror); }))
+    return EvalStatus::kFailed;
   if (nerror != 0 || !std::isfinite(value)) return EvalStatus::kFailed;
   f = maximize_ ? -value : value;
   return EvalStatus::kOk;
@@ -1064,7 +1083,8 @@ EvalStatus NlProblem::objective_gradient(std::span<const double> x,
   if (!has_objective_) return EvalStatus::kOk;
   ASL* asl = impl_->Use(x);
   fint nerror = 0;
-  asl->p.Objgrd(asl, 0, impl_->xbuf.data(), gradient.data(), &nerror);
+  if (!GuardedEval([&] { asl->p.Objgrd(asl, 0, impl_->xbuf.data(), gradient.data(), &nerror); }))
+    return EvalStatus::kFailed;
   if (nerror != 0) return EvalStatus::kFailed;
   if (maximize_) {
     for (int j = 0; j < n_; ++j) gradient[j] = -gradient[j];
@@ -1077,7 +1097,8 @@ EvalStatus NlProblem::constraints(std::span<const double> x,
   if (m_ == 0) return EvalStatus::kOk;
   ASL* asl = impl_->Use(x);
   fint nerror = 0;
-  asl->p.Conval(asl, impl_->xbuf.data(), g.data(), &nerror);
+  if (!GuardedEval([&] { asl->p.Conval(asl, impl_->xbuf.data(), g.data(), &nerror); }))
+    return EvalStatus::kFailed;
   if (nerror != 0) return EvalStatus::kFailed;
   return AllFinite(g.first(m_)) ? EvalStatus::kOk : EvalStatus::kFailed;
 }
@@ -1089,7 +1110,8 @@ EvalStatus NlProblem::jacobian_values(std::span<const double> x,
   if (structure_.size() == 0) return EvalStatus::kOk;
   ASL* asl = impl_->Use(x);
   fint nerror = 0;
-  asl->p.Jacval(asl, impl_->xbuf.data(), values.data(), &nerror);
+  if (!GuardedEval([&] { asl->p.Jacval(asl, impl_->xbuf.data(), values.data(), &nerror); }))
+    return EvalStatus::kFailed;
   if (nerror != 0) return EvalStatus::kFailed;
   return AllFinite(values.first(structure_.size())) ? EvalStatus::kOk
                                                     : EvalStatus::kFailed;
