@@ -61,7 +61,7 @@ constexpr int kMaxStatusCode = ClpSimplex::isFixed;
 
 class ClpBackend final : public LpBackend {
  public:
-  ClpBackend() { model_.setLogLevel(0); }
+  ClpBackend() { model_->setLogLevel(0); }
   ClpBackend(const ClpBackend&) = delete;
   ClpBackend& operator=(const ClpBackend&) = delete;
 
@@ -76,15 +76,15 @@ class ClpBackend final : public LpBackend {
   LpStatus Solve(const LpSolveOptions& options) override;
 
   std::span<const double> primal() const override {
-    return Span(model_.primalColumnSolution(), num_cols_);
+    return Span(model_->primalColumnSolution(), num_cols_);
   }
   std::span<const double> row_duals() const override {
-    return Span(model_.dualRowSolution(), num_rows_);
+    return Span(model_->dualRowSolution(), num_rows_);
   }
   std::span<const double> reduced_costs() const override {
-    return Span(model_.dualColumnSolution(), num_cols_);
+    return Span(model_->dualColumnSolution(), num_cols_);
   }
-  double objective_value() const override { return model_.objectiveValue(); }
+  double objective_value() const override { return model_->objectiveValue(); }
   int iterations() const override { return iterations_; }
 
   LpBasis SaveBasis() const override;
@@ -116,7 +116,7 @@ class ClpBackend final : public LpBackend {
   void WriteRowBounds(std::span<const double> lower,
                       std::span<const double> upper);
   void MarkChanged(unsigned int same_bits) {
-    model_.setWhatsChanged(model_.whatsChanged() & ~same_bits);
+    model_->setWhatsChanged(model_->whatsChanged() & ~same_bits);
   }
 
   bool StoredInClp(double value) const {
@@ -136,7 +136,12 @@ class ClpBackend final : public LpBackend {
   LpStatus SolveUnguarded(const LpSolveOptions& options);
   void DumpIfAsked();
 
-  ClpSimplex model_;
+  // Recreated by every Load: CLP's work areas, kept between warm solves
+  // (startFinishOptions 1), are sized for the model they were made for;
+  // reusing the object for a model of other dimensions corrupted the heap
+  // (validation seed 8000001 near index 85252: a certificate LP after the
+  // trust region's).
+  std::unique_ptr<ClpSimplex> model_ = std::make_unique<ClpSimplex>();
   bool loaded_ = false;
   int num_cols_ = 0;
   int num_rows_ = 0;
@@ -147,7 +152,7 @@ class ClpBackend final : public LpBackend {
   std::vector<double> values_;
   std::vector<CoinBigIndex> slot_;  // position -> CLP element index or -1
   double small_element_ = 1e-20;    // CLP deletes |a| below this itself
-  // CLP's matrix as installed by us; owned by model_. Compared after every
+  // CLP's matrix as installed by us; owned by model_-> Compared after every
   // solve so that a CLP-side reallocation can never go unnoticed.
   ClpPackedMatrix* clp_matrix_ = nullptr;
   const double* clp_elements_ = nullptr;
@@ -156,9 +161,12 @@ class ClpBackend final : public LpBackend {
   bool matrix_changed_ = false;  // values changed since the last solve
   bool has_basis_ = false;       // status array holds a basis worth reusing
   // Keep CLP's work areas between warm dual solves (see RunAlgorithm).
+  // Off unless SLP_CLP_PERSIST=1: with it on, the validator's process died
+  // of heap corruption after some 250 paths (seed 8000001 from index
+  // 85200, reproducible under gdb); not yet understood.
   bool persistent_ = [] {
     const char* e = std::getenv("SLP_CLP_PERSIST");
-    return e == nullptr || std::string(e) != "0";
+    return e != nullptr && std::string(e) == "1";
   }();
   int iterations_ = 0;
   std::string last_error_;
@@ -264,13 +272,14 @@ bool ClpBackend::Load(const LpModel& model) {
     const std::vector<CoinBigIndex> empty_start(num_cols_ + 1, 0);
     const int no_index = 0;
     const double no_value = 0.0;
-    model_.loadProblem(num_cols_, num_rows_, empty_start.data(), &no_index,
+    model_ = std::make_unique<ClpSimplex>();
+    model_->loadProblem(num_cols_, num_rows_, empty_start.data(), &no_index,
                        &no_value, nullptr, nullptr, nullptr, nullptr, nullptr);
-    model_.setLogLevel(0);
-    model_.setOptimizationDirection(1.0);
-    small_element_ = model_.getSmallElementValue();
+    model_->setLogLevel(0);
+    model_->setOptimizationDirection(1.0);
+    small_element_ = model_->getSmallElementValue();
     std::copy(model.objective.begin(), model.objective.end(),
-              model_.objective());
+              model_->objective());
     WriteColumnBounds(model.col_lower, model.col_upper);
     WriteRowBounds(model.row_lower, model.row_upper);
     InstallMatrix();
@@ -326,7 +335,7 @@ void ClpBackend::InstallMatrix() {
   auto matrix = std::make_unique<ClpPackedMatrix>(packed.release());
   matrix->checkGaps();
   clp_matrix_ = matrix.release();
-  model_.replaceMatrix(clp_matrix_, true);
+  model_->replaceMatrix(clp_matrix_, true);
   clp_elements_ = clp_matrix_->getElements();
   stored_count_ = count;
   pattern_dirty_ = false;
@@ -350,7 +359,7 @@ void ClpBackend::RepackMatrix() {
 // True while CLP still uses our matrix object and arrays unchanged in size,
 // i.e. slot_ is valid. O(1).
 bool ClpBackend::LayoutIntact() const {
-  if (clp_matrix_ == nullptr || model_.clpMatrix() != clp_matrix_)
+  if (clp_matrix_ == nullptr || model_->clpMatrix() != clp_matrix_)
     return false;
   const CoinPackedMatrix* packed = clp_matrix_->getPackedMatrix();
   return packed != nullptr && packed->getElements() == clp_elements_ &&
@@ -370,8 +379,8 @@ void ClpBackend::PrepareMatrix() {
 // makes sure no copy with old coefficients can be used.
 void ClpBackend::InvalidateMatrixCaches() {
   MarkChanged(MATRIX_SAME);
-  if (model_.rowCopy() != nullptr) model_.setNewRowCopy(nullptr);
-  if (model_.clpScaledMatrix() != nullptr) model_.setClpScaledMatrix(nullptr);
+  if (model_->rowCopy() != nullptr) model_->setNewRowCopy(nullptr);
+  if (model_->clpScaledMatrix() != nullptr) model_->setClpScaledMatrix(nullptr);
   if ((clp_matrix_->flags() & 8) != 0) clp_matrix_->releaseSpecialColumnCopy();
   matrix_changed_ = false;
 }
@@ -419,15 +428,15 @@ bool ClpBackend::SetObjective(std::span<const double> c) {
     if (!CostInRange(c[j]))
       return Fail("SetObjective: c[" + std::to_string(j) + "] = " + std::to_string(c[j]) +
                   " is not finite or beyond CLP's 1e25");
-  std::copy(c.begin(), c.end(), model_.objective());
+  std::copy(c.begin(), c.end(), model_->objective());
   MarkChanged(OBJECTIVE_SAME);
   return true;
 }
 
 void ClpBackend::WriteColumnBounds(std::span<const double> lower,
                                    std::span<const double> upper) {
-  double* lo = model_.columnLower();
-  double* up = model_.columnUpper();
+  double* lo = model_->columnLower();
+  double* up = model_->columnUpper();
   for (size_t j = 0; j < lower.size(); ++j) {
     lo[j] = ToClpBound(lower[j]);
     up[j] = ToClpBound(upper[j]);
@@ -437,8 +446,8 @@ void ClpBackend::WriteColumnBounds(std::span<const double> lower,
 
 void ClpBackend::WriteRowBounds(std::span<const double> lower,
                                 std::span<const double> upper) {
-  double* lo = model_.rowLower();
-  double* up = model_.rowUpper();
+  double* lo = model_->rowLower();
+  double* up = model_->rowUpper();
   for (size_t i = 0; i < lower.size(); ++i) {
     lo[i] = ToClpBound(lower[i]);
     up[i] = ToClpBound(upper[i]);
@@ -467,12 +476,12 @@ bool ClpBackend::SetRowBounds(std::span<const double> lower,
 // ------------------------------------------------------------- solve
 
 void ClpBackend::SetLimits(const LpSolveOptions& options) {
-  model_.setMaximumIterations(options.iteration_limit);
+  model_->setMaximumIterations(options.iteration_limit);
   // CLP stores the limit as an absolute deadline taken when it is set, so
   // it is set immediately before each solve. Wall clock, not CPU time.
   const bool timed = options.time_limit < kInfiniteBound;
-  model_.setMaximumWallSeconds(timed ? options.time_limit : -1.0);
-  model_.setMaximumSeconds(-1.0);
+  model_->setMaximumWallSeconds(timed ? options.time_limit : -1.0);
+  model_->setMaximumSeconds(-1.0);
 }
 
 // A warm dual solve keeps CLP's work arrays and factorization between calls
@@ -482,12 +491,12 @@ void ClpBackend::SetLimits(const LpSolveOptions& options) {
 // what whatsChanged marks unchanged (4: scaling, row copy and matrix checks
 // while MATRIX_SAME stays set; InvalidateMatrixCaches clears it whenever a
 // coefficient changes). Profiled at 1e4 columns: 40-50 % of a warm LP was
-// that set-up. SLP_CLP_PERSIST=0 turns it off (for comparison).
+// that set-up. Only with SLP_CLP_PERSIST=1 (see persistent_).
 void ClpBackend::RunAlgorithm(LpAlgorithm algorithm, bool persist) {
   const int keep = persist ? 1 | 2 | 4 : 0;
   switch (algorithm) {
     case LpAlgorithm::kPrimal:
-      model_.primal();
+      model_->primal();
       return;
     case LpAlgorithm::kBarrier: {
       // ClpSolve rather than ClpSimplex::barrier() so presolve stays off
@@ -499,19 +508,19 @@ void ClpBackend::RunAlgorithm(LpAlgorithm algorithm, bool persist) {
       solve.setPresolveType(ClpSolve::presolveOff);
       solve.setSpecialOption(2, 1);  // no interrupt handling
       solve.setSpecialOption(3, 1);  // no +-1 matrix
-      model_.initialSolve(solve);
+      model_->initialSolve(solve);
       return;
     }
     case LpAlgorithm::kAuto:  // dual both warm and from the slack basis
     case LpAlgorithm::kDual:
-      model_.dual(0, keep);
+      model_->dual(0, keep);
       return;
   }
 }
 
 LpStatus ClpBackend::MapStatus() {
-  const int status = model_.status();
-  const int secondary = model_.secondaryStatus();
+  const int status = model_->status();
+  const int secondary = model_->secondaryStatus();
   switch (status) {
     case 0:
       return LpStatus::kOptimal;
@@ -541,7 +550,7 @@ void ClpBackend::DumpIfAsked() {
   if (prefix == nullptr || *prefix == '\0') return;
   static std::atomic<int> counter{0};
   const std::string file = std::string(prefix) + "-" + std::to_string(counter++) + ".mps";
-  model_.writeMps(file.c_str(), 0, 2);
+  model_->writeMps(file.c_str(), 0, 2);
 }
 
 LpStatus ClpBackend::SolveUnguarded(const LpSolveOptions& options) {
@@ -556,12 +565,12 @@ LpStatus ClpBackend::SolveUnguarded(const LpSolveOptions& options) {
   }
   PrepareMatrix();
   const bool warm = options.warm_start && has_basis_;
-  if (!warm) model_.allSlackBasis(true);
+  if (!warm) model_->allSlackBasis(true);
   SetLimits(options);
   DumpIfAsked();
   RunAlgorithm(options.algorithm, warm && persistent_);
-  iterations_ = model_.numberIterations();
-  has_basis_ = model_.statusExists();
+  iterations_ = model_->numberIterations();
+  has_basis_ = model_->statusExists();
   return MapStatus();
 }
 
@@ -583,13 +592,13 @@ LpStatus ClpBackend::Solve(const LpSolveOptions& options) {
 
 LpBasis ClpBackend::SaveBasis() const {
   LpBasis basis;
-  if (!loaded_ || !has_basis_ || !model_.statusExists()) return basis;
+  if (!loaded_ || !has_basis_ || !model_->statusExists()) return basis;
   basis.col_status.resize(static_cast<size_t>(num_cols_));
   basis.row_status.resize(static_cast<size_t>(num_rows_));
   for (int j = 0; j < num_cols_; ++j)
-    basis.col_status[j] = static_cast<int>(model_.getColumnStatus(j));
+    basis.col_status[j] = static_cast<int>(model_->getColumnStatus(j));
   for (int i = 0; i < num_rows_; ++i)
-    basis.row_status[i] = static_cast<int>(model_.getRowStatus(i));
+    basis.row_status[i] = static_cast<int>(model_->getRowStatus(i));
   return basis;
 }
 
@@ -610,10 +619,10 @@ bool ClpBackend::RestoreBasis(const LpBasis& basis) {
       std::any_of(basis.row_status.begin(), basis.row_status.end(), bad))
     return Fail("RestoreBasis: status code outside 0..5");
   return Guarded("RestoreBasis", [&] {
-    if (!model_.statusExists()) model_.createStatus();
+    if (!model_->statusExists()) model_->createStatus();
     // Whole bytes are written so flags left from the last solve (fake
     // bounds, flagged variables) are cleared too.
-    unsigned char* status = model_.statusArray();
+    unsigned char* status = model_->statusArray();
     for (int j = 0; j < num_cols_; ++j)
       status[j] = static_cast<unsigned char>(basis.col_status[j]);
     for (int i = 0; i < num_rows_; ++i)
