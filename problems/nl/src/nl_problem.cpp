@@ -200,7 +200,9 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
   if (h.nlc < 0 || h.nlc > h.n_con) bad("nonlinear rows exceed rows");
   if (h.nlo < 0 || h.nlo > h.n_obj) bad("nonlinear objectives exceed objectives");
   if (h.n_cc < 0 || h.nlcc < 0) bad("negative complementarity count");
-  if (h.nlnc < 0 || h.lnc < 0 || h.nlnc + h.lnc > h.n_con) bad("network rows");
+  if (static_cast<long>(h.n_cc) + h.nlcc > h.n_con) bad("complementarities exceed rows");
+  // In long: two counts near INT_MAX overflowed int here (UBSan, fuzz_nl).
+  if (h.nlnc < 0 || h.lnc < 0 || static_cast<long>(h.nlnc) + h.lnc > h.n_con) bad("network rows");
   if (h.nlvc < 0 || h.nlvo < 0 || h.nlvc > h.n_var || h.nlvo > h.n_var) {
     bad("nonlinear variables exceed variables");
   }
