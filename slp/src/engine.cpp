@@ -188,10 +188,7 @@ bool KktBetter(const KktEstimate& a, const KktEstimate& b) {
 // tried while the tolerance is not met (each may cost a factorisation).
 KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x, const Outcome& outcome) {
   const double tol = ctx.options.termination.kkt_tolerance;
-  auto good = [&](const KktEstimate& k) {
-    return k.residuals.computed() && k.residuals.stationarity <= tol &&
-           k.residuals.complementarity <= tol;
-  };
+  auto good = [&](const KktEstimate& k) { return MeetsTolerance(k.residuals, tol); };
   KktEstimate best;
   auto consider = [&](KktEstimate k) {
     if (std::getenv("SLP_DEBUG_KKT"))  // prints each certificate candidate
@@ -258,8 +255,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   if (x.has_values && x.has_derivatives) {
     KktEstimate kkt = Certify(ctx, x, outcome);
     const double tol = ctx.options.termination.kkt_tolerance;
-    const bool kkt_ok = kkt.residuals.computed() && kkt.residuals.stationarity <= tol &&
-                        kkt.residuals.complementarity <= tol;
+    const bool kkt_ok = MeetsTolerance(kkt.residuals, tol);
     if (outcome.stop_rule_met && !kkt_ok && r.feasible &&
         ctx.options.algorithm == Algorithm::kTrustRegion && ctx.options.trust_region.polish) {
       KktEstimate polished;
@@ -278,8 +274,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   }
   if (outcome.stop_rule_met) {
     const double tol = ctx.options.termination.kkt_tolerance;
-    const bool kkt_ok = r.kkt.computed() && r.kkt.stationarity <= tol &&
-                        r.kkt.complementarity <= tol;
+    const bool kkt_ok = MeetsTolerance(r.kkt, tol);
     if (!r.feasible) {
       r.status = SolveStatus::kInfeasibleProblem;
     } else {

@@ -196,10 +196,7 @@ Outcome RunMap(SolveContext& ctx, EvaluatedPoint& x) {
     EvaluatedPoint trial;
     bool ok = false;
     if (rec.lp_status == LpStatus::kOptimal) {
-      trial.x.assign(lp.x().begin(), lp.x().end());
-      // CLP meets column bounds only to its primal tolerance (1e-7); the
-      // bounds are exact (a T_i below T_min by 1e-8 relative was accepted).
-      model.ProjectOnBounds(trial.x);
+      trial.x = lp.Point();
       ok = Acceptable(ctx, trial, x.f) || TryRestoration(ctx, trial, x.f);
     }
     rec.feasible = ok;
@@ -279,8 +276,7 @@ Outcome RunDapa(SolveContext& ctx, EvaluatedPoint& x) {
       break;
     }
     EvaluatedPoint trial;
-    trial.x.assign(lp.x().begin(), lp.x().end());
-    model.ProjectOnBounds(trial.x);  // see RunMap
+    trial.x = lp.Point();
     bool ok = Acceptable(ctx, trial, x.f) || TryRestoration(ctx, trial, x.f);
     while (!ok && rec.contractions < o.dapa.max_contractions) {
       for (int j = 0; j < n; ++j) trial.x[j] = lambda * trial.x[j] + (1.0 - lambda) * x.x[j];

@@ -23,6 +23,11 @@
 
 namespace slp::internal {
 
+/// Computed, and stationarity and complementarity both at most tol.
+[[nodiscard]] inline bool MeetsTolerance(const KktResiduals& r, double tol) {
+  return r.computed() && r.stationarity <= tol && r.complementarity <= tol;
+}
+
 struct KktEstimate {
   KktResiduals residuals;
   std::vector<double> y;  ///< Row multipliers, length m.

@@ -144,6 +144,13 @@ std::span<const double> LinearizedLp::x() const {
   return backend_.primal().first(model_.n());
 }
 
+std::vector<double> LinearizedLp::Point() const {
+  const std::span<const double> v = x();
+  std::vector<double> point(v.begin(), v.end());
+  model_.ProjectOnBounds(point);
+  return point;
+}
+
 double LinearizedLp::ElasticSum() const {
   const auto primal = backend_.primal();
   double s = 0.0;

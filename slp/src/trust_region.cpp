@@ -117,8 +117,7 @@ Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x) {
   if (status != LpStatus::kOptimal)
     return {SolveStatus::kLpFailure,
             std::string("LP for the linear rows: ") + ToString(status) + " " + lp.last_error()};
-  x.x.assign(lp.x().begin(), lp.x().end());
-  model.ProjectOnBounds(x.x);
+  x.x = lp.Point();
   if (!model.EvaluateValues(x) || !model.EvaluateDerivatives(x))
     return {SolveStatus::kEvaluationFailure,
             "the problem cannot be evaluated at the point that satisfies its linear rows"};
@@ -152,10 +151,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     return o.termination.time_limit - ctx.Elapsed() > 2.0 * last;
   };
   const double kkt_tol = o.termination.kkt_tolerance;
-  const auto kkt_good = [&](const KktEstimate& k) {
-    return k.residuals.computed() && k.residuals.stationarity <= kkt_tol &&
-           k.residuals.complementarity <= kkt_tol;
-  };
+  const auto kkt_good = [&](const KktEstimate& k) { return MeetsTolerance(k.residuals, kkt_tol); };
   for (int k = 1;; ++k) {
     if (k > max_iterations) break;
     if (ctx.TimeUp()) { outcome = {SolveStatus::kTimeLimit, "time limit reached"}; break; }
@@ -171,9 +167,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       outcome = {SolveStatus::kLpFailure, lp.last_error()};
       break;
     }
-    LpSolveOptions first_options = ctx.LpOptions();
-    if (lp.solves() == 0) first_options.algorithm = t.first_lp_algorithm;
-    LpStatus status = SolveWithRetry(lp, first_options);
+    LpSolveOptions solve_options = ctx.LpOptions();
+    if (lp.solves() == 0) solve_options.algorithm = t.first_lp_algorithm;
+    LpStatus status = SolveWithRetry(lp, solve_options);
     double lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : 0.0;
     // Steering: ask the LP to remove at least a fraction of the linearised
     // infeasibility that is removable inside this box.
@@ -232,10 +228,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     }
     lp_failures = 0;
     EvaluatedPoint trial;
-    trial.x.assign(lp.x().begin(), lp.x().end());
-    // CLP meets column bounds only to its primal tolerance (1e-7); the
-    // bounds are exact (a T_i below T_min by 1e-8 relative was accepted).
-    model.ProjectOnBounds(trial.x);
+    trial.x = lp.Point();
     double grad_d = 0.0;
     for (int j = 0; j < n; ++j) grad_d += x.gradient[j] * (trial.x[j] - x.x[j]);
     const double phi = merit(x);
@@ -299,10 +292,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       shifted.jacobian = x.jacobian;
       if (lp.Relinearize(shifted) && lp.Solve(ctx.LpOptions()) == LpStatus::kOptimal) {
         EvaluatedPoint corrected;
-        corrected.x.assign(lp.x().begin(), lp.x().end());
-        // CLP meets column bounds only to its primal tolerance (1e-7); the
-        // bounds are exact (a T_i below T_min by 1e-8 relative was accepted).
-        model.ProjectOnBounds(corrected.x);
+        corrected.x = lp.Point();
         if (model.EvaluateValues(corrected)) {
           const double r2 = (phi - merit(corrected)) / pred;
           if (r2 >= t.accept_ratio && InfNormDiff(corrected.x, x.x) <= 2.0 * radius) {

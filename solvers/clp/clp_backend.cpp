@@ -131,16 +131,13 @@ class ClpBackend final : public LpBackend {
   void InvalidateMatrixCaches();
 
   void SetLimits(const LpSolveOptions& options);
-  void RunAlgorithm(LpAlgorithm algorithm, bool persist);
+  void RunAlgorithm(LpAlgorithm algorithm);
   LpStatus MapStatus();
   LpStatus SolveUnguarded(const LpSolveOptions& options);
   void DumpIfAsked();
 
-  // Recreated by every Load: CLP's work areas, kept between warm solves
-  // (startFinishOptions 1), are sized for the model they were made for;
-  // reusing the object for a model of other dimensions corrupted the heap
-  // (validation seed 8000001 near index 85252: a certificate LP after the
-  // trust region's).
+  // A fresh object for every Load, so that no state of the previous model
+  // (of other dimensions) can reach the next one.
   std::unique_ptr<ClpSimplex> model_ = std::make_unique<ClpSimplex>();
   bool loaded_ = false;
   int num_cols_ = 0;
@@ -152,7 +149,7 @@ class ClpBackend final : public LpBackend {
   std::vector<double> values_;
   std::vector<CoinBigIndex> slot_;  // position -> CLP element index or -1
   double small_element_ = 1e-20;    // CLP deletes |a| below this itself
-  // CLP's matrix as installed by us; owned by model_-> Compared after every
+  // CLP's matrix as installed by us; owned by *model_. Compared after every
   // solve so that a CLP-side reallocation can never go unnoticed.
   ClpPackedMatrix* clp_matrix_ = nullptr;
   const double* clp_elements_ = nullptr;
@@ -160,14 +157,6 @@ class ClpBackend final : public LpBackend {
   bool pattern_dirty_ = false;   // an entry moved between zero and nonzero
   bool matrix_changed_ = false;  // values changed since the last solve
   bool has_basis_ = false;       // status array holds a basis worth reusing
-  // Keep CLP's work areas between warm dual solves (see RunAlgorithm).
-  // Off unless SLP_CLP_PERSIST=1: with it on, the validator's process died
-  // of heap corruption after some 250 paths (seed 8000001 from index
-  // 85200, reproducible under gdb); not yet understood.
-  bool persistent_ = [] {
-    const char* e = std::getenv("SLP_CLP_PERSIST");
-    return e != nullptr && std::string(e) == "1";
-  }();
   int iterations_ = 0;
   std::string last_error_;
 };
@@ -484,16 +473,11 @@ void ClpBackend::SetLimits(const LpSolveOptions& options) {
   model_->setMaximumSeconds(-1.0);
 }
 
-// A warm dual solve keeps CLP's work arrays and factorization between calls
-// (startFinishOptions 1), reuses the pivot order of the last factorization
-// (2: valid while the number of rows is the same, even after coefficient
-// changes, which CLP then refactorizes in that order) and skips rebuilding
-// what whatsChanged marks unchanged (4: scaling, row copy and matrix checks
-// while MATRIX_SAME stays set; InvalidateMatrixCaches clears it whenever a
-// coefficient changes). Profiled at 1e4 columns: 40-50 % of a warm LP was
-// that set-up. Only with SLP_CLP_PERSIST=1 (see persistent_).
-void ClpBackend::RunAlgorithm(LpAlgorithm algorithm, bool persist) {
-  const int keep = persist ? 1 | 2 | 4 : 0;
+// Solves start with startFinishOptions 0 (CLP rebuilds its work areas; see
+// the file comment). Keeping them between warm solves (1|2|4) was measured
+// at -14 % per LP at 1e4 columns but corrupted the heap in the validator
+// (seed 8000001 from path 85 000, reproducible), so it was taken out.
+void ClpBackend::RunAlgorithm(LpAlgorithm algorithm) {
   switch (algorithm) {
     case LpAlgorithm::kPrimal:
       model_->primal();
@@ -513,7 +497,7 @@ void ClpBackend::RunAlgorithm(LpAlgorithm algorithm, bool persist) {
     }
     case LpAlgorithm::kAuto:  // dual both warm and from the slack basis
     case LpAlgorithm::kDual:
-      model_->dual(0, keep);
+      model_->dual();
       return;
   }
 }
@@ -568,7 +552,7 @@ LpStatus ClpBackend::SolveUnguarded(const LpSolveOptions& options) {
   if (!warm) model_->allSlackBasis(true);
   SetLimits(options);
   DumpIfAsked();
-  RunAlgorithm(options.algorithm, warm && persistent_);
+  RunAlgorithm(options.algorithm);
   iterations_ = model_->numberIterations();
   has_basis_ = model_->statusExists();
   return MapStatus();

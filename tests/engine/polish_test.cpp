@@ -381,15 +381,12 @@ TEST(Polish, AlreadyKktPoint) {
   EXPECT_EQ(x.x, (Vec{1.0, 1.0}));
 }
 
-// min -x - y  s.t.  x^2 + y^2 <= 1, y <= 0.5 (linear). From (0.99, 0.141)
-// on the circle the Newton step on {circle} heads for (0.707, 0.707) and
-// crosses y <= 0.5: the polish adds that row to the active set and runs
-// again, which ends at the optimum (sqrt(3)/2, 1/2) with both rows active.
-TEST(Polish, BlockingRowJoinsTheActiveSet) {
+// min -x - y  s.t.  x^2 + y^2 <= 1,  -2 <= x <= 2,  -2 <= y <= y_upper.
+PolishProblem DiscProblem(double y_upper) {
   PolishProblem prob;
   prob.n = 2;
   prob.xl = {-2, -2};
-  prob.xu = {2, 2};
+  prob.xu = {2, y_upper};
   prob.linear_objective = true;
   prob.f = [](auto x) { return -x[0] - x[1]; };
   prob.grad = [](auto, auto g) { g[0] = g[1] = -1.0; };
@@ -401,13 +398,23 @@ TEST(Polish, BlockingRowJoinsTheActiveSet) {
     g[1] = 2 * x[1];
   };
   c.upper = 1.0;
+  prob.rows = {c};
+  return prob;
+}
+
+// min -x - y  s.t.  x^2 + y^2 <= 1, y <= 0.5 (linear). From (0.99, 0.141)
+// on the circle the Newton step on {circle} heads for (0.707, 0.707) and
+// crosses y <= 0.5: the polish adds that row to the active set and runs
+// again, which ends at the optimum (sqrt(3)/2, 1/2) with both rows active.
+TEST(Polish, BlockingRowJoinsTheActiveSet) {
+  PolishProblem prob = DiscProblem(2.0);
   Row cap;
   cap.cols = {1};
   cap.value = [](auto x) { return x[1]; };
   cap.gradient = [](auto, auto g) { g[0] = 1.0; };
   cap.upper = 0.5;
   cap.linear = true;
-  prob.rows = {c, cap};
+  prob.rows.push_back(cap);
   NlpModel model(prob, {});
   ASSERT_EQ(model.error(), "");
   EvaluatedPoint x = At(model, {0.99, std::sqrt(1.0 - 0.99 * 0.99) - 1e-12});
@@ -430,22 +437,7 @@ TEST(Polish, BlockingRowJoinsTheActiveSet) {
 // The same problem with the cap as a column bound (y <= 0.5): the blocking
 // column is fixed at its bound and the polish ends at the same optimum.
 TEST(Polish, BlockingColumnIsFixedAtItsBound) {
-  PolishProblem prob;
-  prob.n = 2;
-  prob.xl = {-2, -2};
-  prob.xu = {2, 0.5};
-  prob.linear_objective = true;
-  prob.f = [](auto x) { return -x[0] - x[1]; };
-  prob.grad = [](auto, auto g) { g[0] = g[1] = -1.0; };
-  Row c;
-  c.cols = {0, 1};
-  c.value = [](auto x) { return x[0] * x[0] + x[1] * x[1]; };
-  c.gradient = [](auto x, auto g) {
-    g[0] = 2 * x[0];
-    g[1] = 2 * x[1];
-  };
-  c.upper = 1.0;
-  prob.rows = {c};
+  PolishProblem prob = DiscProblem(0.5);
   NlpModel model(prob, {});
   ASSERT_EQ(model.error(), "");
   EvaluatedPoint x = At(model, {0.99, std::sqrt(1.0 - 0.99 * 0.99) - 1e-12});
@@ -462,22 +454,7 @@ TEST(Polish, BlockingColumnIsFixedAtItsBound) {
 // restore_violated_rows, the polish pulls the row onto its bound and ends
 // feasible; without it the start is refused.
 TEST(Polish, RestoresASlightlyViolatedRowWhenAsked) {
-  PolishProblem prob;
-  prob.n = 2;
-  prob.xl = {-2, -2};
-  prob.xu = {2, 2};
-  prob.linear_objective = true;
-  prob.f = [](auto x) { return -x[0] - x[1]; };
-  prob.grad = [](auto, auto g) { g[0] = g[1] = -1.0; };
-  Row c;
-  c.cols = {0, 1};
-  c.value = [](auto x) { return x[0] * x[0] + x[1] * x[1]; };
-  c.gradient = [](auto x, auto g) {
-    g[0] = 2 * x[0];
-    g[1] = 2 * x[1];
-  };
-  c.upper = 1.0;
-  prob.rows = {c};
+  PolishProblem prob = DiscProblem(2.0);
   NlpModel model(prob, {});
   ASSERT_EQ(model.error(), "");
   const double r = std::sqrt(1.0 + 1e-7);
