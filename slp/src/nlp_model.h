@@ -39,6 +39,9 @@ class NlpModel {
   [[nodiscard]] const SparsityPattern& pattern() const { return pattern_; }
   [[nodiscard]] const std::vector<double>& x_lower() const { return xl_; }
   [[nodiscard]] const std::vector<double>& x_upper() const { return xu_; }
+  /// Problem::lower_bound_is_open(j) for a finite lower bound, else false.
+  [[nodiscard]] bool lower_open(int j) const { return lower_open_[j] != 0; }
+  [[nodiscard]] bool has_open_lower_bounds() const { return has_open_lower_; }
   [[nodiscard]] const std::vector<double>& g_lower() const { return gl_; }
   [[nodiscard]] const std::vector<double>& g_upper() const { return gu_; }
   [[nodiscard]] bool row_is_linear(int i) const { return row_linear_[i] != 0; }
@@ -88,6 +91,8 @@ class NlpModel {
   std::string error_;
   int n_ = 0, m_ = 0;
   std::vector<double> xl_, xu_, gl_, gu_;
+  std::vector<char> lower_open_;  // per variable, see lower_open()
+  bool has_open_lower_ = false;
   SparsityPattern pattern_;
   std::vector<char> row_linear_;
   bool objective_linear_ = false;

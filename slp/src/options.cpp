@@ -100,6 +100,7 @@ std::string SolverOptions::Validate() const {
   c.Require(t.grow_factor > 1.0 && std::isfinite(t.grow_factor),
             "trust_region.grow_factor must be > 1");
   c.OpenUnit("trust_region.steering_fraction", t.steering_fraction);
+  c.OpenUnit("trust_region.open_bound_step_fraction", t.open_bound_step_fraction);
   c.NonNegative("feasibility.absolute", feasibility.absolute);
   c.NonNegative("feasibility.relative", feasibility.relative);
   c.Require(feasibility.absolute + feasibility.relative > 0.0,

@@ -52,12 +52,20 @@ void BoxAround(const NlpModel& model, const std::vector<double>& x, double radiu
 // still decreases monotonically.
 constexpr double kMinScale = 1e-12;
 
+// An open lower bound (Problem::lower_bound_is_open) is approached by at
+// most open_fraction of the remaining distance per step: on random paths
+// the LP put zero-cost blend times tau_j on 0, where the ratio rows divide
+// by tau_j, every such trial failed to evaluate and the one radius of all
+// variables shrank until the solve crept (500 iterations; 23 with the rule).
 void ScaledBoxAround(const NlpModel& model, const std::vector<double>& x, double radius,
-                     const std::vector<double>& scale, std::vector<double>& lo,
-                     std::vector<double>& hi) {
+                     const std::vector<double>& scale, double open_fraction,
+                     std::vector<double>& lo, std::vector<double>& hi) {
   for (int j = 0; j < model.n(); ++j) {
     const double r = radius * scale[j];
-    lo[j] = std::max(model.x_lower()[j], x[j] - r);
+    const double lb = model.x_lower()[j];
+    lo[j] = std::max(lb, x[j] - r);
+    if (model.lower_open(j) && x[j] > lb)
+      lo[j] = std::max(lo[j], x[j] - open_fraction * (x[j] - lb));
     hi[j] = std::min(model.x_upper()[j], x[j] + r);
   }
 }
@@ -161,7 +169,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     rec.objective = rec.objective_after_reset = x.f;
     const double f_before = x.f;
     const int lp_before = lp.solves(), it_before = lp.total_iterations();
-    ScaledBoxAround(model, x.x, radius, scale, lo, hi);
+    ScaledBoxAround(model, x.x, radius, scale, t.open_bound_step_fraction, lo, hi);
     const double h = model.L1Violation(x);
     if (!lp.SetBox(lo, hi) || !lp.SetObjective(x.gradient, weight, nu)) {
       outcome = {SolveStatus::kLpFailure, lp.last_error()};

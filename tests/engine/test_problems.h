@@ -26,6 +26,7 @@ class SmallProblem : public Problem {
   bool linear_objective = false;
   std::function<bool(std::span<double>)> reset_fn;
   std::function<bool(std::span<const double>)> domain;  ///< false = eval fails
+  std::vector<bool> open_lower;  ///< lower_bound_is_open(j); empty = none
 
   int num_variables() const override { return n; }
   int num_constraints() const override { return static_cast<int>(g.size()); }
@@ -42,6 +43,7 @@ class SmallProblem : public Problem {
   }
   bool constraint_is_linear(int i) const override { return !linear.empty() && linear[i]; }
   bool objective_is_linear() const override { return linear_objective; }
+  bool lower_bound_is_open(int j) const override { return !open_lower.empty() && open_lower[j]; }
   EvalStatus objective(std::span<const double> x, double& v) const override {
     if (domain && !domain(x)) return EvalStatus::kFailed;
     v = f(x);

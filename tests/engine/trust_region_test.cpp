@@ -97,6 +97,60 @@ TEST(TrustRegion, UnboundedLpEarlyOn) {
   EXPECT_NEAR(r.objective, -std::sqrt(2.0), 1e-7);
 }
 
+// min y  s.t.  1/x <= 100, y >= 1 (linear), x >= 0, start (1, 5). x has no
+// cost and its row is slack, so the LP may put it anywhere in the box,
+// including on x = 0 where the row cannot be evaluated.
+SmallProblem OpenBoundProblem(int* bad_evaluations) {
+  SmallProblem p;
+  p.n = 2;
+  p.xl = {0.0, -kInfinity};
+  p.xu = {kInfinity, kInfinity};
+  p.x0 = {1.0, 5.0};
+  p.f = [](auto x) { return x[1]; };
+  p.df = [](auto, auto d) { d[0] = 0; d[1] = 1; };
+  p.linear_objective = true;
+  p.g.push_back([](auto x) { return 1.0 / x[0]; });
+  p.dg.push_back([](auto x, auto d) { d[0] = -1.0 / (x[0] * x[0]); d[1] = 0; });
+  p.gl.push_back(-kInfinity);
+  p.gu.push_back(100.0);
+  p.g.push_back([](auto x) { return x[1]; });
+  p.dg.push_back([](auto, auto d) { d[0] = 0; d[1] = 1; });
+  p.gl.push_back(1.0);
+  p.gu.push_back(kInfinity);
+  p.linear = {false, true};
+  p.domain = [bad_evaluations](auto x) {
+    if (x[0] > 0.0) return true;
+    ++*bad_evaluations;
+    return false;
+  };
+  return p;
+}
+
+TEST(TrustRegion, OpenLowerBoundIsNeverReached) {
+  int bad = 0;
+  SmallProblem p = OpenBoundProblem(&bad);
+  p.open_lower = {true, false};
+  SolverOptions o = Tr();
+  o.trust_region.initial_radius = 4.0;  // wide enough to reach x = 0 at once
+  SolveResult r = Solve(p, o);
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, 1.0, 1e-9);
+  EXPECT_GT(r.x[0], 0.01 - 1e-12);
+  EXPECT_EQ(bad, 0) << "evaluated at x <= 0 although its lower bound is open";
+}
+
+TEST(TrustRegion, ClosedLowerBoundMayBeStepOnto) {
+  // The same problem without the declaration: the LP does step onto x = 0
+  // (which is what makes the test above meaningful); the solve survives it.
+  int bad = 0;
+  SmallProblem p = OpenBoundProblem(&bad);
+  SolverOptions o = Tr();
+  o.trust_region.initial_radius = 4.0;
+  SolveResult r = Solve(p, o);
+  EXPECT_GT(bad, 0);
+  EXPECT_TRUE(r.feasible) << r.FullReport();
+}
+
 TEST(Dapa, UnboundedLpFallsBackToBoxAndSaysSo) {
   SmallProblem p = testing::Disk({0.0, 0.0});
   p.xl = {-kInfinity, -kInfinity};

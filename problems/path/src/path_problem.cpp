@@ -46,11 +46,11 @@ inline RowGradient3 PaperMiddleGradient(double a, double b, double tau,
 // difference loses 7 digits, and in double the row was off by ~5e-9
 // relative to the limit (the validator's long-double recomputation found
 // schedules 6.8e-9 over K_a that these rows called feasible).
-inline double VectorMiddle(double a, double b, double tau, const Eigen::Vector3d& u,
-                           const Eigen::Vector3d& w, double inv_four_l2) {
+inline double VectorMiddle(double a, double b, double tau, const ExactVector& u,
+                           const ExactVector& w, double inv_four_l2) {
   long double sq = 0.0L;
   for (int k = 0; k < 3; ++k) {
-    const long double d = static_cast<long double>(u[k]) / b - static_cast<long double>(w[k]) / a;
+    const long double d = u[k] / b - w[k] / a;
     sq += d * d;
   }
   return static_cast<double>(sq * inv_four_l2 - static_cast<long double>(tau) * tau);
@@ -104,9 +104,15 @@ PathProblem::PathProblem(PathSpec spec, RowForm form)
   time_lower_.resize(m);
   step_.resize(m);
   turn_.resize(m);
+  step_exact_.resize(m);
+  turn_exact_.resize(m);
   for (std::size_t i = 0; i < m; ++i) {
     step_[i] = spec_.positions[i + 1] - spec_.positions[i];
     turn_[i] = spec_.angles[i] * spec_.axes[i];
+    for (int k = 0; k < 3; ++k) {
+      step_exact_[i][k] = static_cast<long double>(spec_.positions[i + 1][k]) - spec_.positions[i][k];
+      turn_exact_[i][k] = static_cast<long double>(spec_.angles[i]) * spec_.axes[i][k];
+    }
     length_sq_[i] = step_[i].squaredNorm();
     length_[i] = std::sqrt(length_sq_[i]);
     angle_[i] = spec_.angles[i];
@@ -210,8 +216,8 @@ EvalStatus PathProblem::constraints(std::span<const double> x,
     g[row++] = ScaledEnd(t[0], tau[0], angle_[0], kalpha_);
     for (int j = 1; j < m_; ++j) {
       const double a = t[j - 1], b = t[j];
-      g[row++] = VectorMiddle(a, b, tau[j], step_[j], step_[j - 1], inv_four_ka2);
-      g[row++] = VectorMiddle(a, b, tau[j], turn_[j], turn_[j - 1], inv_four_kalpha2);
+      g[row++] = VectorMiddle(a, b, tau[j], step_exact_[j], step_exact_[j - 1], inv_four_ka2);
+      g[row++] = VectorMiddle(a, b, tau[j], turn_exact_[j], turn_exact_[j - 1], inv_four_kalpha2);
     }
     g[row++] = ScaledEnd(t[last], tau[m_], length_[last], ka_);
     g[row++] = ScaledEnd(t[last], tau[m_], angle_[last], kalpha_);
@@ -357,9 +363,9 @@ void PathProblem::RatioJacobian(const double* t, const double* tau,
         s_value = kind == 0 ? ScaledEnd(t[seg], tau[j], length_[seg], ka_)
                             : ScaledEnd(t[seg], tau[j], angle_[seg], kalpha_);
       } else {
-        s_value = kind == 0 ? VectorMiddle(t[j - 1], t[j], tau[j], step_[j], step_[j - 1],
+        s_value = kind == 0 ? VectorMiddle(t[j - 1], t[j], tau[j], step_exact_[j], step_exact_[j - 1],
                                            inv_four_ka2)
-                            : VectorMiddle(t[j - 1], t[j], tau[j], turn_[j], turn_[j - 1],
+                            : VectorMiddle(t[j - 1], t[j], tau[j], turn_exact_[j], turn_exact_[j - 1],
                                            inv_four_kalpha2);
       }
       for (int e = 0; e < entries; ++e) values[pos + e] /= scale;
@@ -447,12 +453,12 @@ void PathProblem::BlendAccelerations(std::span<const double> x, int j,
   for (int k = 0; k < 3; ++k) {
     long double dv = 0.0L, dw = 0.0L;
     if (j < m_) {
-      dv += static_cast<long double>(step_[j][k]) / x[j];
-      dw += static_cast<long double>(turn_[j][k]) / x[j];
+      dv += step_exact_[j][k] / x[j];
+      dw += turn_exact_[j][k] / x[j];
     }
     if (j > 0) {
-      dv -= static_cast<long double>(step_[j - 1][k]) / x[j - 1];
-      dw -= static_cast<long double>(turn_[j - 1][k]) / x[j - 1];
+      dv -= step_exact_[j - 1][k] / x[j - 1];
+      dw -= turn_exact_[j - 1][k] / x[j - 1];
     }
     dv2 += dv * dv;
     dw2 += dw * dw;

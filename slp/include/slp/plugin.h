@@ -42,7 +42,7 @@
 #include "slp/problem.h"
 
 /// Bumped whenever slp::Problem's virtual interface changes.
-#define SLP_PLUGIN_ABI_VERSION 1
+#define SLP_PLUGIN_ABI_VERSION 2  // 2: Problem::lower_bound_is_open
 
 #if defined(_WIN32)
 #define SLP_PLUGIN_EXPORT extern "C" __declspec(dllexport)

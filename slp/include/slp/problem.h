@@ -65,6 +65,18 @@ class Problem {
     return false;
   }
 
+  /// True if f or g is undefined at x_j == lower bound itself (say, a row
+  /// divides by x_j >= 0), so only x_j > lower may be evaluated. The
+  /// trust-region method then never steps more than
+  /// TrustRegionOptions::open_bound_step_fraction of the way to that bound:
+  /// a zero-cost variable whose row is slack would otherwise be put on the
+  /// bound by the LP, every trial there fails to evaluate, and the radius
+  /// of all variables shrinks with it. Called once per solve.
+  [[nodiscard]] virtual bool lower_bound_is_open(int j) const {
+    (void)j;
+    return false;
+  }
+
   // ---- linearity ----------------------------------------------------------
   /// True if row `row` is linear in x (its Jacobian values never change).
   [[nodiscard]] virtual bool constraint_is_linear(int row) const {

@@ -71,6 +71,7 @@
 // evaluation is O(m) and allocation-free.
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -79,6 +80,9 @@
 #include "slp/problem.h"
 
 namespace slp::path {
+
+/// A 3-vector in long double (see PathProblem's step_exact_).
+using ExactVector = std::array<long double, 3>;
 
 /// How the nonlinear rows are written; see the header comment.
 enum class RowForm { kPaper, kScaled, kRatio };
@@ -99,6 +103,10 @@ class PathProblem : public slp::Problem {
   [[nodiscard]] bool start_point(std::span<double> x) const override;
   [[nodiscard]] bool constraint_is_linear(int row) const override {
     return row < 2 * m_;
+  }
+  /// The ratio rows divide by tau_j, so tau_j = 0 cannot be evaluated.
+  [[nodiscard]] bool lower_bound_is_open(int j) const override {
+    return form_ == RowForm::kRatio && j >= m_;
   }
   [[nodiscard]] bool objective_is_linear() const override { return true; }
   [[nodiscard]] EvalStatus objective(std::span<const double> x,
@@ -197,6 +205,13 @@ class PathProblem : public slp::Problem {
   std::vector<double> cap_weight_;      // Row (19)/(20) weight of segment i.
   std::vector<Eigen::Vector3d> step_;   // p^i - p^{i-1}, index i-1.
   std::vector<Eigen::Vector3d> turn_;   // theta_i rho^i, index i-1.
+  // The same in long double: the difference of two doubles is then (all but)
+  // exact. At a nearly collinear corner the velocity change is a small
+  // difference of large velocities, and the double-rounded steps put the
+  // rows 2e-8 relative off the exact path (found by the validator once tau
+  // reached 7e-12 s there).
+  std::vector<ExactVector> step_exact_;
+  std::vector<ExactVector> turn_exact_;
 };
 
 }  // namespace slp::path
