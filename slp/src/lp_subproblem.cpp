@@ -1,6 +1,7 @@
 // lp_subproblem.cpp — building and updating the linearised LP.
 #include "lp_subproblem.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -144,9 +145,18 @@ std::span<const double> LinearizedLp::x() const {
   return backend_.primal().first(model_.n());
 }
 
+// CLP meets column bounds only to its primal tolerance, in its scaled
+// space: on a path problem it left a blend time 3.2e-6 outside a MAP step
+// bound of 1e-19, the bound's halving had no effect, and MAP repeated the
+// same rejected step to its iteration limit. So the point is clipped to the
+// box of this LP (which lies inside the model's bounds), then projected.
 std::vector<double> LinearizedLp::Point() const {
   const std::span<const double> v = x();
   std::vector<double> point(v.begin(), v.end());
+  for (int j = 0; j < model_.n(); ++j) {
+    if (col_lower_[j] <= col_upper_[j])
+      point[j] = std::min(std::max(point[j], col_lower_[j]), col_upper_[j]);
+  }
   model_.ProjectOnBounds(point);
   return point;
 }

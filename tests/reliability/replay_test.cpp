@@ -35,6 +35,26 @@ TEST(Replay, SavedCasesPassEveryCheck) {
   std::cout << files << " saved cases\n";
 }
 
+// Two validation paths on which a solver used to run to its 500-iteration
+// limit: the trust region because the LP put blend times on tau = 0, where
+// the ratio rows cannot be evaluated (now 23 iterations, open lower bounds);
+// MAP because CLP left a blend time 3.2e-6 outside a step bound of 1e-19 and
+// the same rejected step came back every time (now 78, the LP point is
+// clipped to its box).
+TEST(Replay, FormerlyStuckCasesEndWellBeforeTheIterationLimit) {
+  const fs::path dir = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases";
+  const std::pair<const char*, slp::Algorithm> cases[] = {
+      {"seed8000001-index200002.json", slp::Algorithm::kTrustRegion},
+      {"seed8000001-index200004.json", slp::Algorithm::kMap}};
+  for (const auto& [file, algorithm] : cases) {
+    const slp::path::PathSpec spec = slp::path::ReadPathFile((dir / file).string());
+    const validate::CaseResult c = validate::SolveAndCheck(spec, algorithm);
+    EXPECT_EQ(c.failure, validate::FailureKind::kNone) << file << ": " << c.detail;
+    EXPECT_NE(c.status, slp::SolveStatus::kIterationLimit) << file << ": " << c.message;
+    EXPECT_LT(c.iterations, 200) << file << " " << slp::ToString(algorithm);
+  }
+}
+
 TEST(Replay, RandomPathsAreReproducibleAndRoundTrip) {
   for (std::uint64_t i = 0; i < 200; ++i) {
     const slp::path::PathSpec a = validate::RandomValidationPath(3, i);
