@@ -439,6 +439,34 @@ TEST(NlProblem, OutOfRangeVariableReferencesAreExceptions) {
                 "corrupt");
 }
 
+TEST(NlProblem, AslInternalPowerOpcodesAreRefused) {
+  // Fuzzed: "o76" (x ^ constant). ASL reads it with one operand and its
+  // evaluator then took the constant from the missing second one (SEGV at
+  // address 8 in obj1val).
+  ExpectNlError(std::string(SLP_SOURCE_DIR) + "/fuzz/crashers/nl/asl-obj1val-1pow-nonconstant-segv.nl",
+                "line 36, O0 segment: opcode 76 (a power with a constant exponent) is ASL-internal");
+  auto with_objective = [](const std::string& body) {
+    std::string out = kLogNl;
+    const std::string from = "O0 0\no43\nv0\n";
+    out.replace(out.find(from), from.size(), "O0 0\n" + body);
+    return out;
+  };
+  ExpectNlError(WriteFile("pow", "c_base.nl", with_objective("o78\nv0\n")),
+                "line 12, O0 segment: opcode 78 (a power with a constant base)");
+  ExpectNlError(WriteFile("pow", "nested.nl", with_objective("o0\nv0\no76\nv0\n")),
+                "line 14, O0 segment: opcode 76");
+  // What AMPL does write still reads and evaluates: x^3 (o5), x^2 (o77,
+  // ASL's unary square) at x = 2.
+  for (const auto& [body, value] : {std::pair<std::string, double>{"o5\nv0\nn3\n", 8.0},
+                                    std::pair<std::string, double>{"o77\nv0\n", 4.0}}) {
+    NlProblem p(WriteFile("pow", "ok.nl", with_objective(body)));
+    std::vector<double> x = {2.0};
+    double f = 0.0;
+    ASSERT_EQ(p.objective(x, f), EvalStatus::kOk) << body;
+    EXPECT_NEAR(f, value, 1e-14) << body;
+  }
+}
+
 TEST(NlProblem, RandomHeaderCorruptionNeverExits) {
   std::mt19937 rng(17);
   const std::string alphabet = std::string("0123456789-+ \t\r\n\v\f\x01#.eD") + '\0';

@@ -282,6 +282,12 @@ Header CheckHeader(const std::string& path, std::uintmax_t file_size) {
 // entries, N_OPS in this ASL version).
 extern "C" char op_type_ASL[];
 constexpr int kAslNumOps = 83;
+// OP1POW (x ^ c) and OPCPOW (c ^ x) are ASL-internal: fg_read makes them
+// from OPPOW when one side is a number. In a file, op_type reads them with
+// one operand (kind 1) and the evaluator then takes the constant from the
+// missing second one: a NULL dereference in obj1val (found by fuzz_nl).
+constexpr int kOp1Pow = 76;
+constexpr int kOpCPow = 78;
 
 class BodyCheck {
  public:
@@ -580,6 +586,12 @@ class BodyCheck {
         case 'o': {
           int k = -1;
           if (ScanInts(&k) != 1 || k < 0 || k >= kAslNumOps) throw Defer{};
+          if (k == kOp1Pow || k == kOpCPow) {
+            Reject(line, seg,
+                   "opcode " + std::to_string(k) + " (a power with a constant " +
+                       (k == kOp1Pow ? "exponent" : "base") +
+                       ") is ASL-internal and never written by AMPL");
+          }
           const int kind = op_type_ASL[k];
           switch (kind) {
             case 1: pending += 1; break;  // unary
