@@ -41,10 +41,11 @@ class LinearizedLp {
 
   /// x part of the last solution.
   [[nodiscard]] std::span<const double> x() const;
-  /// x() clipped to the model's column bounds: CLP meets them only to its
-  /// primal tolerance (1e-7), and the bounds are exact (a T_i below T_min
-  /// by 1e-8 relative was accepted before). Every point built from an LP
-  /// solution starts from this.
+  /// x() clipped to this LP's box (SetBox), then to the model's column
+  /// bounds: CLP meets bounds only to its primal tolerance, in scaled space
+  /// (a T_i below T_min by 1e-8 relative was accepted; a MAP step 3.2e-6
+  /// beyond a step bound of 1e-19). Every point built from an LP solution
+  /// starts from this.
   [[nodiscard]] std::vector<double> Point() const;
   /// Sum of elastic values (the linearised l1 infeasibility) of the last
   /// solution; 0 without elastic columns.

@@ -2,8 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <sstream>
+#include <vector>
 
+#include "lp_subproblem.h"
+#include "nlp_model.h"
+#include "slp/lp_backend.h"
 #include "slp/solver.h"
 #include "test_problems.h"
 
@@ -70,6 +75,84 @@ TEST(Map, ConvergesToTangentPointOfCurvedRow) {
   EXPECT_NEAR(r.objective, 2.0, 1e-6) << r.FullReport();
   EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
   EXPECT_LE(r.kkt.stationarity, 1e-4);
+}
+
+// CLP, but every primal value on a column bound is reported `leak` beyond
+// it, as CLP may do within its primal tolerance (seen: 3.2e-6 in scaled
+// space on a path problem).
+class LeakyBackend final : public LpBackend {
+ public:
+  explicit LeakyBackend(double leak) : real_(MakeClpBackend()), leak_(leak) {}
+  bool Load(const LpModel& m) override {
+    lower_ = m.col_lower;
+    upper_ = m.col_upper;
+    return real_->Load(m);
+  }
+  bool SetObjective(std::span<const double> c) override { return real_->SetObjective(c); }
+  bool SetColumnBounds(std::span<const double> l, std::span<const double> u) override {
+    lower_.assign(l.begin(), l.end());
+    upper_.assign(u.begin(), u.end());
+    return real_->SetColumnBounds(l, u);
+  }
+  bool SetRowBounds(std::span<const double> l, std::span<const double> u) override {
+    return real_->SetRowBounds(l, u);
+  }
+  bool SetMatrixValues(std::span<const int> p, std::span<const double> v) override {
+    return real_->SetMatrixValues(p, v);
+  }
+  LpStatus Solve(const LpSolveOptions& options) override {
+    const LpStatus status = real_->Solve(options);
+    const auto x = real_->primal();
+    primal_.assign(x.begin(), x.end());
+    for (std::size_t j = 0; j < primal_.size(); ++j) {
+      if (primal_[j] <= lower_[j]) primal_[j] = lower_[j] - leak_;
+      else if (primal_[j] >= upper_[j]) primal_[j] = upper_[j] + leak_;
+    }
+    return status;
+  }
+  std::span<const double> primal() const override { return primal_; }
+  std::span<const double> row_duals() const override { return real_->row_duals(); }
+  std::span<const double> reduced_costs() const override { return real_->reduced_costs(); }
+  double objective_value() const override { return real_->objective_value(); }
+  int iterations() const override { return real_->iterations(); }
+  LpBasis SaveBasis() const override { return real_->SaveBasis(); }
+  bool RestoreBasis(const LpBasis& b) override { return real_->RestoreBasis(b); }
+  const std::string& last_error() const override { return real_->last_error(); }
+  std::string name() const override { return "leaky-" + real_->name(); }
+
+ private:
+  std::unique_ptr<LpBackend> real_;
+  double leak_;
+  std::vector<double> lower_, upper_, primal_;
+};
+
+TEST(LinearizedLp, PointIsClippedToTheBoxNotOnlyToTheBounds) {
+  // The LP's solution 1e-6 beyond its box: Point() must still lie in the
+  // box (MAP's halved step bounds must bound the step however small).
+  SmallProblem p = testing::Disk({0.5, 0.25});
+  internal::NlpModel model(p, {});
+  ASSERT_TRUE(model.error().empty()) << model.error();
+  internal::EvaluatedPoint x;
+  x.x = {0.5, 0.25};
+  ASSERT_TRUE(model.EvaluateValues(x));
+  ASSERT_TRUE(model.EvaluateDerivatives(x));
+  LeakyBackend backend(1e-6);
+  internal::LinearizedLp lp(model, backend, /*elastic=*/false);
+  ASSERT_TRUE(lp.Load(x));
+  ASSERT_TRUE(lp.SetObjective(x.gradient, 1.0, 0.0));
+  for (double half_width : {0.1, 1e-3, 1e-9, 1e-19}) {
+    const std::vector<double> lo = {0.5 - half_width, 0.25 - half_width};
+    const std::vector<double> hi = {0.5 + half_width, 0.25 + half_width};
+    ASSERT_TRUE(lp.SetBox(lo, hi));
+    ASSERT_EQ(lp.Solve({}), LpStatus::kOptimal);
+    // The backend does leak (at 1e-19 the box is one point, 0.5).
+    ASSERT_TRUE(lp.x()[0] > hi[0] || lp.x()[0] < lo[0]) << lp.x()[0];
+    const std::vector<double> point = lp.Point();
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_GE(point[j], lo[j]) << half_width;
+      EXPECT_LE(point[j], hi[j]) << half_width;
+    }
+  }
 }
 
 TEST(Dapa, ConvergesToTangentPointOfCurvedRow) {
