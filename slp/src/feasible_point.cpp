@@ -208,8 +208,9 @@ Outcome RunMap(SolveContext& ctx, EvaluatedPoint& x) {
       }
       // A feasible step that does not lower f lies on a flat face of the
       // LP (a degenerate optimum): with the bounds kept, MAP wandered along
-      // it at constant f (hs-style tangent point: 800 such steps). It is
-      // taken, but the bounds shrink as after a rejection.
+      // it at constant f (about 800 such steps at the tangent point of
+      // testing::Hyperbola). It is taken, but the bounds shrink as after a
+      // rejection.
       const double tiny = o.termination.objective_tolerance * (1.0 + std::abs(last_accepted));
       if (last_accepted - rec.objective <= tiny) {
         rec.bounds_shrunk = sb.ShrinkAll();

@@ -63,12 +63,8 @@ std::string NlpModel::Validate() {
     }
   }
   lower_open_.assign(n_, 0);
-  for (int j = 0; j < n_; ++j) {
-    if (std::isfinite(xl_[j]) && problem_.lower_bound_is_open(j)) {
-      lower_open_[j] = 1;
-      has_open_lower_ = true;
-    }
-  }
+  for (int j = 0; j < n_; ++j)
+    lower_open_[j] = std::isfinite(xl_[j]) && problem_.lower_bound_is_open(j);
   for (int i = 0; i < m_; ++i) {
     if (std::isnan(gl_[i]) || std::isnan(gu_[i]) || gl_[i] > gu_[i] ||
         gl_[i] == kInfinity || gu_[i] == -kInfinity) {

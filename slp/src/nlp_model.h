@@ -41,7 +41,6 @@ class NlpModel {
   [[nodiscard]] const std::vector<double>& x_upper() const { return xu_; }
   /// Problem::lower_bound_is_open(j) for a finite lower bound, else false.
   [[nodiscard]] bool lower_open(int j) const { return lower_open_[j] != 0; }
-  [[nodiscard]] bool has_open_lower_bounds() const { return has_open_lower_; }
   [[nodiscard]] const std::vector<double>& g_lower() const { return gl_; }
   [[nodiscard]] const std::vector<double>& g_upper() const { return gu_; }
   [[nodiscard]] bool row_is_linear(int i) const { return row_linear_[i] != 0; }
@@ -92,7 +91,6 @@ class NlpModel {
   int n_ = 0, m_ = 0;
   std::vector<double> xl_, xu_, gl_, gu_;
   std::vector<char> lower_open_;  // per variable, see lower_open()
-  bool has_open_lower_ = false;
   SparsityPattern pattern_;
   std::vector<char> row_linear_;
   bool objective_linear_ = false;
