@@ -59,9 +59,23 @@ double ToClpBound(double value) {
 // CLP basis status codes are ClpSimplex::Status, 0 (isFree) .. 5 (isFixed).
 constexpr int kMaxStatusCode = ClpSimplex::isFixed;
 
+// A fresh ClpSimplex per Load keeps no state of the previous model, but its
+// constructor builds CLP's whole message table (ClpMessage: 11 % of the
+// paper example's solve time, 3-4 objects per solve). A copy of an empty,
+// never-used model is the same fresh object with the table copied in one
+// block. One prototype per thread, so no two threads ever read one object.
+std::unique_ptr<ClpSimplex> NewClpSimplex() {
+  thread_local const ClpSimplex prototype = [] {
+    ClpSimplex m;
+    m.setLogLevel(0);
+    return m;
+  }();
+  return std::make_unique<ClpSimplex>(prototype);
+}
+
 class ClpBackend final : public LpBackend {
  public:
-  ClpBackend() { model_->setLogLevel(0); }
+  ClpBackend() = default;
   ClpBackend(const ClpBackend&) = delete;
   ClpBackend& operator=(const ClpBackend&) = delete;
 
@@ -138,7 +152,7 @@ class ClpBackend final : public LpBackend {
 
   // A fresh object for every Load, so that no state of the previous model
   // (of other dimensions) can reach the next one.
-  std::unique_ptr<ClpSimplex> model_ = std::make_unique<ClpSimplex>();
+  std::unique_ptr<ClpSimplex> model_ = NewClpSimplex();
   bool loaded_ = false;
   int num_cols_ = 0;
   int num_rows_ = 0;
@@ -261,7 +275,7 @@ bool ClpBackend::Load(const LpModel& model) {
     const std::vector<CoinBigIndex> empty_start(num_cols_ + 1, 0);
     const int no_index = 0;
     const double no_value = 0.0;
-    model_ = std::make_unique<ClpSimplex>();
+    model_ = NewClpSimplex();
     model_->loadProblem(num_cols_, num_rows_, empty_start.data(), &no_index,
                        &no_value, nullptr, nullptr, nullptr, nullptr, nullptr);
     model_->setLogLevel(0);
