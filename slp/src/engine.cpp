@@ -197,7 +197,9 @@ KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x, const Outcome& o
                    k.residuals.complementarity);
     if (KktBetter(k, best)) best = std::move(k);
   };
-  if (!outcome.lp_y.empty()) consider(ComputeKkt(ctx.model, x, outcome.lp_y, outcome.lp_z, 1e-6));
+  if (outcome.kkt.residuals.computed() && outcome.kkt_x == x.x) consider(outcome.kkt);
+  if (!good(best) && !outcome.lp_y.empty())
+    consider(ComputeKkt(ctx.model, x, outcome.lp_y, outcome.lp_z, 1e-6));
   // The certificate LPs can take as long as an iteration (tens of seconds
   // at 1e5 segments): not once the time limit has passed.
   for (double box : {1e-4, 1e-7}) {

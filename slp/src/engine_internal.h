@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "kkt.h"
 #include "lp_subproblem.h"
 #include "nlp_model.h"
 #include "slp/solver.h"
@@ -25,6 +26,12 @@ struct Outcome {
   /// Row duals and x reduced costs of an LP solved at the final point with
   /// weight 1 on grad f (empty if none): a candidate for the certificate.
   std::vector<double> lp_y, lp_z;
+  /// A KKT estimate the algorithm already computed at kkt_x (the early
+  /// polish), or residuals not computed. Finish uses it only if the point it
+  /// returns is kkt_x, and then needs no certificate LP (19 % of the
+  /// example's solve time went into re-certifying such points).
+  KktEstimate kkt;
+  std::vector<double> kkt_x;
 };
 
 class SolveContext {

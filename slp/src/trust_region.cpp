@@ -378,6 +378,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         EvaluatedPoint p = x;
         if (x_feasible && kkt_good(current)) {
           kkt_point = true;
+          outcome.kkt = current;
         } else if (PolishKkt(model, p, current, po, &polished) &&
                    (kkt_good(polished) || merit(p) < merit(x))) {
           x = std::move(p);
@@ -385,6 +386,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
           rec.objective = rec.objective_after_reset = x.f;
           rec.note += rec.note.empty() ? "Newton polish" : "; Newton polish";
           kkt_point = kkt_good(polished);
+          if (kkt_point) outcome.kkt = std::move(polished);
           polish_backoff = 1;
         } else {
           polish_backoff = std::min(2 * polish_backoff, 64);
@@ -400,7 +402,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         rec.lp_iterations = lp.total_iterations() - it_before;
         (void)ctx.Record(rec, x);
         ++ctx.next_iteration;
+        KktEstimate certificate = std::move(outcome.kkt);
         outcome = {SolveStatus::kConverged, "KKT conditions met (Newton polish on the active set)", true};
+        outcome.kkt = std::move(certificate);
+        outcome.kkt_x = x.x;
         break;
       }
     } else {

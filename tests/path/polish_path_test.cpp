@@ -78,5 +78,22 @@ TEST(PolishPath, InfeasibleStartReachesTheSameOptimum) {
   EXPECT_NEAR(r.objective, reference.objective, 1e-6);
 }
 
+// When the early polish has certified the final iterate, that certificate
+// is the result's: Finish solves no further LP (before, one certificate LP
+// per solve, 19 % of the example's time). Every LP is then one an iteration
+// record counts.
+TEST(PolishPath, EarlyPolishCertificateIsReusedWithoutAnotherLp) {
+  const PathProblem problem(Example(), RowForm::kRatio);
+  SolverOptions o;
+  o.algorithm = Algorithm::kTrustRegion;
+  const SolveResult r = Solve(problem, o);
+  ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
+  ASSERT_NE(r.message.find("Newton polish"), std::string::npos) << r.message;
+  int recorded = 0;
+  for (const IterationRecord& rec : r.history) recorded += rec.lp_solves;
+  EXPECT_EQ(r.lp_solves, recorded);
+  EXPECT_LE(std::max(r.kkt.stationarity, r.kkt.complementarity), o.termination.kkt_tolerance);
+}
+
 }  // namespace
 }  // namespace slp::path
