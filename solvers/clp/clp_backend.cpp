@@ -385,6 +385,16 @@ void ClpBackend::InvalidateMatrixCaches() {
   if (model_->rowCopy() != nullptr) model_->setNewRowCopy(nullptr);
   if (model_->clpScaledMatrix() != nullptr) model_->setClpScaledMatrix(nullptr);
   if ((clp_matrix_->flags() & 8) != 0) clp_matrix_->releaseSpecialColumnCopy();
+  // CLP computes scale factors only when it has none, so without this the
+  // factors of the first LP judged every later one. After the Jacobian had
+  // changed (blend-time columns grown to ~3e3 from ~1), CLP's dual
+  // tolerance in that stale scaling accepted a vertex whose true reduced
+  // cost was 1: the trust region stopped on a 45-segment path 25 s (3.7e-5)
+  // above the optimum, which a fresh CLP model of the same LP found. On 2000
+  // validation paths: converged 1594 -> 1680, stalled 345 -> 225, but
+  // iteration limit 58 -> 95 and +10 % solve time.
+  model_->setRowScale(nullptr);
+  model_->setColumnScale(nullptr);
   matrix_changed_ = false;
 }
 

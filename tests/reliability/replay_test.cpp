@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "checks.h"
+#include "plan.h"
 #include "random_paths.h"
 #include "slp/path/generator.h"
 #include "slp/path/path_io.h"
@@ -53,6 +54,20 @@ TEST(Replay, FormerlyStuckCasesEndWellBeforeTheIterationLimit) {
     EXPECT_NE(c.status, slp::SolveStatus::kIterationLimit) << file << ": " << c.message;
     EXPECT_LT(c.iterations, 200) << file << " " << slp::ToString(algorithm);
   }
+}
+
+// CLP computed its scale factors once, from the first LP of a solve, and
+// judged every later LP in them. On this 45-segment path the blend-time
+// columns grew from ~1 to ~3e3, a vertex with true reduced cost 1 passed
+// CLP's dual tolerance, and the trust region stopped ("stalled") at ET
+// 671032.376, 25 s above the optimum that a fresh CLP model of the same LP
+// reached. The backend now drops the factors whenever the matrix changes.
+TEST(Replay, StaleLpScalingNoLongerStopsTheTrustRegionAboveTheOptimum) {
+  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index200025.json";
+  const pathplan::PlanOutcome out = pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
+  EXPECT_LT(out.total_time, 671007.5);
+  EXPECT_LE(out.relative_violation, 1e-9);
 }
 
 TEST(Replay, RandomPathsAreReproducibleAndRoundTrip) {
