@@ -84,6 +84,17 @@ void AdaptScales(const std::vector<double>& from, const std::vector<double>& to,
   }
 }
 
+// The step test is per component: relative to ||x||_inf, a blend time of
+// 1e-3 s beside segment times of 6.6e4 s counted as converged while it
+// still moved by 5e-5 s, and the KKT certificate then failed. On 2000
+// validation paths: converged 1674 -> 1680, stalled 234 -> 225.
+bool SmallStepInEveryComponent(const std::vector<double>& from, const std::vector<double>& to,
+                               double tolerance) {
+  for (std::size_t j = 0; j < from.size(); ++j)
+    if (std::abs(to[j] - from[j]) > tolerance * (1.0 + std::abs(from[j]))) return false;
+  return true;
+}
+
 // The elastic LP is feasible whenever x_k meets the linear rows, so a
 // failure is numerical (CLP on a badly scaled basis): solve once more from
 // a slack basis with primal simplex before giving up.
@@ -315,8 +326,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     accepted = ratio >= t.accept_ratio;
     rec.ratio = std::isfinite(ratio) ? ratio : -1e300;
     rec.accepted = accepted;
+    bool small_step = false;  // accepted, and no component moved much
     if (accepted) {
       rec.step_norm = InfNormDiff(trial.x, x.x);
+      small_step = SmallStepInEveryComponent(x.x, trial.x, o.termination.step_tolerance);
       if (t.adaptive_scaling) AdaptScales(x.x, trial.x, radius, scale, last_step);
       if (ratio >= t.grow_ratio && step >= 0.5 * radius)
         radius = std::min(radius * t.grow_factor, t.max_radius);
@@ -424,8 +437,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     }
     ++ctx.next_iteration;
     if (phase1 && rec.feasible) { outcome = {SolveStatus::kConverged, "phase 1 found a feasible point"}; break; }
-    if (accepted && rec.feasible &&
-        rec.step_norm <= o.termination.step_tolerance * (1.0 + InfNorm(x.x))) {
+    if (small_step && rec.feasible) {
       outcome = {SolveStatus::kConverged, "", true};
       break;
     }
