@@ -193,24 +193,29 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     // Steering: ask the LP to remove at least a fraction of the linearised
     // infeasibility that is removable inside this box.
     if (status == LpStatus::kOptimal && lin_inf > 0.0 && !phase1) {
-      if (!lp.SetObjective(x.gradient, 0.0, 1.0)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
-      const LpStatus fs = lp.Solve(ctx.LpOptions());
-      const double best_inf = fs == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
+      // At a point that meets every row (h = 0) the step d = 0 already has
+      // zero linearised infeasibility, so that LP need not be solved: it
+      // was one LP in two on the paper's example.
+      double best_inf = 0.0;
+      bool holds_penalty_lp = true;  // the LP's last solve is the penalty LP
+      if (h > 0.0) {
+        if (!lp.SetObjective(x.gradient, 0.0, 1.0)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
+        const LpStatus fs = lp.Solve(ctx.LpOptions());
+        best_inf = fs == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
+        holds_penalty_lp = false;
+      }
       const double needed = t.steering_fraction * (h - best_inf);
       while (h - lin_inf < needed && nu < t.max_penalty) {
         nu = std::min(nu * 10.0, t.max_penalty);
         if (!lp.SetObjective(x.gradient, weight, nu)) break;
         status = SolveWithRetry(lp, ctx.LpOptions());
+        holds_penalty_lp = true;
         if (status != LpStatus::kOptimal) break;
         lin_inf = lp.ElasticSum();
       }
-      if (status == LpStatus::kOptimal && best_inf < lin_inf) {
+      if (status == LpStatus::kOptimal && !holds_penalty_lp) {
         // Re-solve with the final nu so the primal values are the penalty LP's.
-        if (!lp.SetObjective(x.gradient, weight, nu)) break;
-        status = SolveWithRetry(lp, ctx.LpOptions());
-        lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
-      } else if (status == LpStatus::kOptimal && fs == LpStatus::kOptimal) {
-        if (!lp.SetObjective(x.gradient, weight, nu)) break;
+        if (!lp.SetObjective(x.gradient, weight, nu)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
         status = SolveWithRetry(lp, ctx.LpOptions());
         lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : lin_inf;
       }
