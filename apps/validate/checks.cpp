@@ -191,6 +191,7 @@ std::string CheckSchedule(const slp::path::PathSpec& spec, const slp::path::Sche
         acc_allowance[0],
         8 * eps * rep.duration * rep.max_angular_acceleration / spec.limits.angular_velocity * c_scale,
         acc_allowance[1]};
+    for (int k = 0; k < 4; ++k) out.sampled_allowance[k] = allowance[k];
     for (int k = 0; k < 4; ++k)
       if (!(out.sampled_ratio[k] <= 1 + tol + allowance[k]))
         note(std::string("sampled ratio to ") + kLimitName[k] + " = " + Fmt(out.sampled_ratio[k]));

@@ -57,6 +57,9 @@ struct CaseResult {
   slp::SolveStatus status = slp::SolveStatus::kInvalidProblem;
   /// Ratios to K_v, K_a, K_omega, K_alpha from CheckLimits.
   std::array<double, 4> sampled_ratio{};
+  /// Rounding allowance of each sampled ratio (relative to the limit): the
+  /// sampled check resolves a violation of 1e-9 only where it is below 1e-9.
+  std::array<double, 4> sampled_allowance{};
   /// The same four from our own recomputation.
   std::array<double, 4> recomputed_ratio{};
   double model_violation = 0.0;        ///< MaxRelativeViolation.

@@ -31,6 +31,10 @@ struct Stats {
   std::array<long, validate::kNumFailureKinds> failures{};
   long success_infeasible = 0;  // counted in addition to the primary kind
   std::array<double, 4> sampled_worst{}, recomputed_worst{};
+  // The sampled ratios where the rounding allowance is below 1e-9 (the
+  // sampled check resolves 1e-9 there), and how many runs had a larger one.
+  std::array<double, 4> resolved_worst{};
+  std::array<long, 4> unresolved{};
   double model_violation_worst = 0.0;
   double position_error_worst = 0.0;
   double orientation_drift_worst = 0.0;
@@ -46,6 +50,8 @@ struct Stats {
     for (int k = 0; k < 4; ++k) {
       sampled_worst[k] = std::max(sampled_worst[k], c.sampled_ratio[k]);
       recomputed_worst[k] = std::max(recomputed_worst[k], c.recomputed_ratio[k]);
+      if (c.sampled_allowance[k] <= 1e-9) resolved_worst[k] = std::max(resolved_worst[k], c.sampled_ratio[k]);
+      else ++unresolved[k];
     }
     model_violation_worst = std::max(model_violation_worst, c.model_violation);
     position_error_worst = std::max(position_error_worst, c.final_position_error);
@@ -64,6 +70,8 @@ struct Stats {
     for (int k = 0; k < 4; ++k) {
       sampled_worst[k] = std::max(sampled_worst[k], o.sampled_worst[k]);
       recomputed_worst[k] = std::max(recomputed_worst[k], o.recomputed_worst[k]);
+      resolved_worst[k] = std::max(resolved_worst[k], o.resolved_worst[k]);
+      unresolved[k] += o.unresolved[k];
     }
     model_violation_worst = std::max(model_violation_worst, o.model_violation_worst);
     position_error_worst = std::max(position_error_worst, o.position_error_worst);
@@ -91,6 +99,16 @@ void Print(std::ostream& out, const std::string& name, const Stats& s) {
   std::snprintf(line, sizeof line,
                 "   worst ratio (sampled)    K_v %.15f  K_a %.15f  K_omega %.15f  K_alpha %.15f\n",
                 s.sampled_worst[0], s.sampled_worst[1], s.sampled_worst[2], s.sampled_worst[3]);
+  out << line;
+  std::snprintf(line, sizeof line,
+                "   worst ratio (sampled, rounding allowance <= 1e-9) K_v %.15f  K_a %.15f  "
+                "K_omega %.15f  K_alpha %.15f\n",
+                s.resolved_worst[0], s.resolved_worst[1], s.resolved_worst[2], s.resolved_worst[3]);
+  out << line;
+  std::snprintf(line, sizeof line,
+                "   runs with a larger allowance (judged by the recomputation): K_v %ld  K_a %ld  "
+                "K_omega %ld  K_alpha %ld\n",
+                s.unresolved[0], s.unresolved[1], s.unresolved[2], s.unresolved[3]);
   out << line;
   std::snprintf(line, sizeof line,
                 "   worst ratio (recomputed) K_v %.15f  K_a %.15f  K_omega %.15f  K_alpha %.15f\n",

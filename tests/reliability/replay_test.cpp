@@ -70,6 +70,20 @@ TEST(Replay, StaleLpScalingNoLongerStopsTheTrustRegionAboveTheOptimum) {
   EXPECT_LE(out.relative_violation, 1e-9);
 }
 
+// The summary reports sampled ratios apart where the sampler's rounding
+// allowance is below 1e-9; each case carries its four allowances. On the
+// paper's example (blends of 0.4 s and more) all four resolve 1e-9.
+TEST(Replay, SampledAllowancesAreReportedPerCase) {
+  const fs::path file = fs::path(SLP_SOURCE_DIR) / "problems/path/examples/luh-lin-1981.json";
+  const validate::CaseResult c =
+      validate::SolveAndCheck(slp::path::ReadPathFile(file.string()), slp::Algorithm::kTrustRegion);
+  EXPECT_EQ(c.failure, validate::FailureKind::kNone) << c.detail;
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_GT(c.sampled_allowance[k], 0.0) << k;
+    EXPECT_LT(c.sampled_allowance[k], 1e-9) << k;
+  }
+}
+
 TEST(Replay, RandomPathsAreReproducibleAndRoundTrip) {
   for (std::uint64_t i = 0; i < 200; ++i) {
     const slp::path::PathSpec a = validate::RandomValidationPath(3, i);
