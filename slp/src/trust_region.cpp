@@ -194,8 +194,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     // infeasibility that is removable inside this box.
     if (status == LpStatus::kOptimal && lin_inf > 0.0 && !phase1) {
       // At a point that meets every row (h = 0) the step d = 0 already has
-      // zero linearised infeasibility, so that LP need not be solved: it
-      // was one LP in two on the paper's example.
+      // zero linearised infeasibility, so that LP need not be solved.
       double best_inf = 0.0;
       bool holds_penalty_lp = true;  // the LP's last solve is the penalty LP
       if (h > 0.0) {
@@ -378,6 +377,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         restore_seconds = ctx.Elapsed() - restore_start;
       }
       bool kkt_point = false;
+      KktEstimate certificate;  // of x, when kkt_point
       if (!phase1 && t.polish && t.early_polish &&
           f_before - x.f <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
           --polish_wait <= 0 && time_for(polish_seconds)) {
@@ -396,7 +396,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         EvaluatedPoint p = x;
         if (x_feasible && kkt_good(current)) {
           kkt_point = true;
-          outcome.kkt = current;
+          certificate = current;
         } else if (PolishKkt(model, p, current, po, &polished) &&
                    (kkt_good(polished) || merit(p) < merit(x))) {
           x = std::move(p);
@@ -404,7 +404,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
           rec.objective = rec.objective_after_reset = x.f;
           rec.note += rec.note.empty() ? "Newton polish" : "; Newton polish";
           kkt_point = kkt_good(polished);
-          if (kkt_point) outcome.kkt = std::move(polished);
+          if (kkt_point) certificate = std::move(polished);
           polish_backoff = 1;
         } else {
           polish_backoff = std::min(2 * polish_backoff, 64);
@@ -420,7 +420,6 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         rec.lp_iterations = lp.total_iterations() - it_before;
         (void)ctx.Record(rec, x);
         ++ctx.next_iteration;
-        KktEstimate certificate = std::move(outcome.kkt);
         outcome = {SolveStatus::kConverged, "KKT conditions met (Newton polish on the active set)", true};
         outcome.kkt = std::move(certificate);
         outcome.kkt_x = x.x;
