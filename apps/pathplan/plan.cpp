@@ -52,6 +52,11 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   o.map.halving = slp::HalvingPolicy::kViolatedRows;
   // Trust region: times are seconds; start with a box of a second.
   o.trust_region.initial_radius = 1.0;
+  // Per-variable box scales: near the optimum of a long path hundreds of
+  // segment times zig-zag at the edge of one common box, which holds every
+  // other variable to the same small step (docs/benchmarks.md, fifth
+  // session: 1e4 segments in ~60 iterations instead of 79-338).
+  o.trust_region.adaptive_scaling = true;
   return o;
 }
 

@@ -46,10 +46,13 @@ void BoxAround(const NlpModel& model, const std::vector<double>& x, double radiu
 // most curved corner of a 1e5-segment path sets the step of every variable,
 // and near a non-vertex optimum every LP solution sits on the box edge and
 // zig-zags. So, per variable (as in MAP's step bounds): a component whose
-// step changes sign between accepted iterates has its scale halved, one that
-// keeps its direction at the edge of its box has it doubled (up to 1). The
-// global radius and the ratio test are as before, so the merit function
-// still decreases monotonically.
+// step is at the edge of its box and changes sign between accepted iterates
+// has its scale halved, one that keeps its direction at the edge has it
+// doubled (up to 1). A sign change inside the box is not a zig-zag the box
+// caused and leaves the scale alone: halving there too shrank the box of a
+// blend time that had to travel from 14.6 s to 7e-4 s, and that path ended
+// 17 % above the plain box's answer. The global radius and the ratio test
+// are as before, so the merit function still decreases monotonically.
 constexpr double kMinScale = 1e-12;
 
 // An open lower bound (Problem::lower_bound_is_open) is approached by at
@@ -75,9 +78,10 @@ void AdaptScales(const std::vector<double>& from, const std::vector<double>& to,
   for (std::size_t j = 0; j < from.size(); ++j) {
     const double d = to[j] - from[j];
     if (d == 0.0) continue;
-    if (d * last_step[j] < 0.0) {
+    const bool at_edge = std::abs(d) >= 0.5 * radius * scale[j];
+    if (d * last_step[j] < 0.0 && at_edge) {
       scale[j] = std::max(0.5 * scale[j], kMinScale);
-    } else if (std::abs(d) >= 0.5 * radius * scale[j]) {
+    } else if (d * last_step[j] >= 0.0 && at_edge) {
       scale[j] = std::min(2.0 * scale[j], 1.0);
     }
     last_step[j] = d;
@@ -156,6 +160,22 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   if (!lp.Load(x)) return {SolveStatus::kLpFailure, "loading the LP failed: " + lp.last_error()};
   std::vector<double> lo(n), hi(n);
   std::vector<double> scale(n, 1.0), last_step(n, 0.0);
+  const bool adaptive = t.adaptive_scaling;
+  // The per-variable scales can shrink a component's box to nothing while
+  // that component is still needed (to remove a violation, or to move
+  // once its neighbours have settled); a stationary LP or a small step then
+  // means "stuck in this box", not "converged". Reset the scales once per
+  // accepted step and look again.
+  bool scales_reset_since_step = false;
+  const auto reset_scales_allowed = [&] {
+    if (scales_reset_since_step) return false;
+    return std::any_of(scale.begin(), scale.end(), [](double v) { return v < 1.0; });
+  };
+  const auto ResetScales = [&] {
+    std::fill(scale.begin(), scale.end(), 1.0);
+    std::fill(last_step.begin(), last_step.end(), 0.0);
+    scales_reset_since_step = true;
+  };
   auto merit = [&](const EvaluatedPoint& p) { return weight * p.f + nu * model.L1Violation(p); };
   Outcome outcome{SolveStatus::kIterationLimit, "iteration limit reached"};
   const int max_iterations = o.termination.max_iterations;
@@ -237,12 +257,18 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       rec.max_step_bound = radius;
       // A numerical LP failure in a smaller box is often a success: shrink
       // and try again a few times before reporting it.
-      const bool retry = ++lp_failures <= 3 && radius * t.shrink_factor >= t.min_radius;
-      rec.note = std::string("LP ") + ToString(status) + (retry ? "; radius shrunk" : "");
+      // A box some of whose scales have shrunk to almost nothing can make
+      // the exact linear rows infeasible (x_k meets them only within the
+      // tolerance): widen it again before shrinking the radius.
+      const bool rescale = adaptive && reset_scales_allowed();
+      const bool retry = rescale || (++lp_failures <= 3 && radius * t.shrink_factor >= t.min_radius);
+      rec.note = std::string("LP ") + ToString(status) +
+                 (rescale ? "; box scales reset" : retry ? "; radius shrunk" : "");
       const bool go_on = ctx.Record(rec, x);
       ++ctx.next_iteration;
       if (retry && go_on) {
-        radius *= t.shrink_factor;
+        if (rescale) ResetScales();
+        else radius *= t.shrink_factor;
         continue;
       }
       outcome = {go_on ? SolveStatus::kLpFailure : SolveStatus::kStoppedByObserver,
@@ -261,8 +287,25 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     const bool feasible = model.IsFeasible(x);
     rec.max_step_bound = radius;
 
+    const bool no_progress = pred <= 1e-15 * (1.0 + std::abs(phi)) || step <= 1e-15 * (1.0 + x_norm);
+    if (no_progress && adaptive && reset_scales_allowed()) {
+      ResetScales();
+      rec.lp_solves = lp.solves() - lp_before;
+      rec.lp_iterations = lp.total_iterations() - it_before;
+      rec.accepted = false;
+      rec.feasible = feasible;
+      rec.max_violation = model.MaxViolation(x);
+      rec.note = "no predicted reduction; box scales reset";
+      if (!ctx.Record(rec, x)) {
+        ++ctx.next_iteration;
+        outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
+        break;
+      }
+      ++ctx.next_iteration;
+      continue;
+    }
     // No predicted progress: x is stationary for the penalty model.
-    if (pred <= 1e-15 * (1.0 + std::abs(phi)) || step <= 1e-15 * (1.0 + x_norm)) {
+    if (no_progress) {
       rec.lp_solves = lp.solves() - lp_before;
       rec.lp_iterations = lp.total_iterations() - it_before;
       rec.accepted = false;
@@ -308,9 +351,17 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       }
     }
     if (!second_order && model.EvaluateValues(trial)) ratio = (phi - merit(trial)) / pred;
-    if (!second_order && ratio < t.accept_ratio && trial.has_values && model.L1Violation(trial) > 0.0) {
-      // Second-order correction: keep J(x_k) but take the row constants from
-      // the trial point, so the LP sees the curvature the step ran into.
+    // Second-order correction: keep J(x_k) but take the row constants from
+    // the trial point, so the LP sees the curvature the step ran into. Tried
+    // when the step is rejected, and also when it is accepted at the box
+    // edge with a ratio too low to grow the radius: there each step re-
+    // creates a second-order violation as large as the one it removes, the
+    // ratio stays near 0.5 however small the box, and the radius never grows
+    // (a 1e4-segment path crept 3000 iterations at radius 6e-5, ratio 0.4-0.56).
+    const bool correct_rejected = ratio < t.accept_ratio;
+    const bool correct_creep = t.correct_slow_steps && ratio < t.grow_ratio && step >= 0.5 * radius;
+    if (!second_order && (correct_rejected || correct_creep) && trial.has_values &&
+        model.L1Violation(trial) > 0.0) {
       EvaluatedPoint shifted = trial;
       shifted.jacobian = x.jacobian;
       if (lp.Relinearize(shifted) && lp.Solve(ctx.LpOptions()) == LpStatus::kOptimal) {
@@ -318,7 +369,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         corrected.x = lp.Point();
         if (model.EvaluateValues(corrected)) {
           const double r2 = (phi - merit(corrected)) / pred;
-          if (r2 >= t.accept_ratio && InfNormDiff(corrected.x, x.x) <= 2.0 * radius) {
+          if (r2 >= t.accept_ratio && r2 > ratio && InfNormDiff(corrected.x, x.x) <= 2.0 * radius) {
             trial = std::move(corrected);
             ratio = r2;
             rec.note = "second-order correction";
@@ -334,7 +385,8 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     if (accepted) {
       rec.step_norm = InfNormDiff(trial.x, x.x);
       small_step = SmallStepInEveryComponent(x.x, trial.x, o.termination.step_tolerance);
-      if (t.adaptive_scaling) AdaptScales(x.x, trial.x, radius, scale, last_step);
+      if (adaptive) AdaptScales(x.x, trial.x, radius, scale, last_step);
+      if (!small_step) scales_reset_since_step = false;
       if (ratio >= t.grow_ratio && step >= 0.5 * radius)
         radius = std::min(radius * t.grow_factor, t.max_radius);
       else if (ratio < t.shrink_ratio)
@@ -442,6 +494,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     ++ctx.next_iteration;
     if (phase1 && rec.feasible) { outcome = {SolveStatus::kConverged, "phase 1 found a feasible point"}; break; }
     if (small_step && rec.feasible) {
+      if (adaptive && reset_scales_allowed()) {
+        ResetScales();
+        continue;
+      }
       outcome = {SolveStatus::kConverged, "", true};
       break;
     }

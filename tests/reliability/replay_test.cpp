@@ -70,6 +70,49 @@ TEST(Replay, StaleLpScalingNoLongerStopsTheTrustRegionAboveTheOptimum) {
   EXPECT_LE(out.relative_violation, 1e-9);
 }
 
+// Per-variable box scales (on for paths): on this validation path the one
+// common box held the trust region to the step of its zig-zagging segment
+// times, and it crept to the 500-iteration limit at ET 9.2614, 30 % above
+// the optimum (also at 3000 iterations). With the scales it converges in
+// 78 iterations to 7.143287.
+TEST(Replay, BoxScalesEndTheZigZagCreepOfTheTrustRegion) {
+  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index1100512.json";
+  const pathplan::PlanOutcome out = pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
+  EXPECT_LT(out.result.iterations, 200);
+  EXPECT_LT(out.total_time, 7.1433);
+  EXPECT_LE(out.relative_violation, 1e-9);
+}
+
+// When the box scales have shrunk some components' boxes to almost nothing,
+// an LP that predicts no progress is not a stationary point: on this path
+// the solve stopped there ("stalled", ET 1029.369, 1.9 % above). The scales
+// are now reset to 1 once and the solve goes on, to 1010.201148 (converged).
+TEST(Replay, ShrunkBoxScalesAreResetBeforeTheSolveStops) {
+  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index1101322.json";
+  const pathplan::PlanOutcome out = pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
+  EXPECT_LT(out.total_time, 1010.2012);
+  EXPECT_LE(out.relative_violation, 1e-9);
+}
+
+// An accepted step at the box edge whose ratio is too low to grow the radius
+// also gets the second-order correction (TrustRegionOptions::
+// correct_slow_steps). Without it, each step on this path removed one
+// second-order row violation and made another, the ratio stayed near 0.5
+// and the solve ended "stalled" at ET 406.904, 6 % above the optimum.
+TEST(Replay, SecondOrderCorrectionOfSlowStepsLetsTheRadiusGrow) {
+  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index1100871.json";
+  const slp::path::PathProblem problem(slp::path::ReadPathFile(file.string()),
+                                       pathplan::RowFormOf({}));
+  slp::SolverOptions options = pathplan::MakeOptions(problem, {});
+  ASSERT_TRUE(options.trust_region.correct_slow_steps);  // the default
+  const slp::SolveResult r = slp::Solve(problem, options);
+  EXPECT_EQ(r.status, slp::SolveStatus::kConverged) << r.message;
+  EXPECT_LT(r.objective, 383.1083);
+  EXPECT_LE(problem.MaxRelativeViolation(r.x), 1e-9);
+}
+
 // The summary reports sampled ratios apart where the sampler's rounding
 // allowance is below 1e-9; each case carries its four allowances. On the
 // paper's example (blends of 0.4 s and more) all four resolve 1e-9.

@@ -129,10 +129,14 @@ struct TrustRegionOptions {
   double open_bound_step_fraction = 0.5;
   bool use_reset = false;             ///< Apply the problem's reset hook.
   /// Per-variable box scales: halve a variable's share of the box when its
-  /// step changes sign, double it (up to 1) when it keeps running into the
-  /// box edge. Off by default: on the path problem's ratio rows it made 2
-  /// of 10 random 100-segment paths fail (numerically infeasible LPs in
-  /// near-degenerate boxes) where the plain box converged on all 10.
+  /// step changes sign at the box edge, double it (up to 1) when it keeps
+  /// running into the edge in one direction. When the LP predicts no
+  /// progress, is infeasible, or every component's step is small while some
+  /// scale is below 1, the scales are reset to 1 once (until the next
+  /// accepted step) before the solve stops. Off by default: on the AMPL set
+  /// it reaches the same 34 of 37 references but mostly in more iterations
+  /// (hairy 22 -> 76). The path planner turns it on: random 1e4-segment
+  /// paths converge in ~60 iterations instead of 79-338 (docs/benchmarks.md).
   bool adaptive_scaling = false;
   /// At a converged point whose KKT residual is above the tolerance, try
   /// Newton's method on the active set's KKT system (finite-difference
@@ -180,6 +184,12 @@ struct TrustRegionOptions {
   /// saved 4 of 48 iterations (same ET) at 8x the solve time, and on 5
   /// random 100-segment paths no second-order step was accepted.
   bool second_order_nonlinear_rows = false;
+  /// Also try the second-order correction after an accepted step at the
+  /// box edge whose ratio is below grow_ratio, and keep it if its ratio is
+  /// higher. Such a step removes one second-order violation of the rows and
+  /// creates another as large, so the ratio stays near 0.5 however small
+  /// the radius is, and the radius stops growing.
+  bool correct_slow_steps = true;
 };
 
 struct FeasibilityTolerance {
