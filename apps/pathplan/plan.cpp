@@ -136,6 +136,8 @@ nlohmann::json ResultJson(const PlanOutcome& o, const PlanSettings& s) {
     e["max_violation"] = Number(h.max_violation);
     e["step"] = Number(h.step_norm);
     e["lp_solves"] = h.lp_solves;
+    e["lp_iterations"] = h.lp_iterations;
+    e["seconds"] = Number(h.seconds);  // wall time since the solve began
     if (r.algorithm == Algorithm::kMap) e["max_step_bound"] = Number(h.max_step_bound);
     if (r.algorithm == Algorithm::kTrustRegion) {
       e["radius"] = Number(h.max_step_bound);

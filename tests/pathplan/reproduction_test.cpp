@@ -111,6 +111,18 @@ TEST(Paper, HistoryJsonHasOneEntryPerIteration) {
   for (const auto& key : {"status", "total_time", "iterations", "lp_solves", "max_violation",
                           "solve_seconds", "kkt"})
     EXPECT_TRUE(j.contains(key)) << key;
+  // Per-iteration cost for convergence studies: wall time never decreases
+  // and the simplex iterations add up to the solve's total.
+  double previous = 0.0;
+  long simplex = 0;
+  for (const auto& e : j["history"]) {
+    ASSERT_TRUE(e.contains("seconds") && e.contains("lp_iterations"));
+    EXPECT_GE(e["seconds"].get<double>(), previous);
+    previous = e["seconds"].get<double>();
+    simplex += e["lp_iterations"].get<long>();
+  }
+  EXPECT_LE(previous, o.result.solve_seconds);
+  EXPECT_EQ(simplex, o.result.lp_iterations);
 }
 
 }  // namespace
