@@ -171,7 +171,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     if (scales_reset_since_step) return false;
     return std::any_of(scale.begin(), scale.end(), [](double v) { return v < 1.0; });
   };
-  const auto ResetScales = [&] {
+  const auto reset_scales = [&] {
     std::fill(scale.begin(), scale.end(), 1.0);
     std::fill(last_step.begin(), last_step.end(), 0.0);
     scales_reset_since_step = true;
@@ -267,7 +267,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       const bool go_on = ctx.Record(rec, x);
       ++ctx.next_iteration;
       if (retry && go_on) {
-        if (rescale) ResetScales();
+        if (rescale) reset_scales();
         else radius *= t.shrink_factor;
         continue;
       }
@@ -289,7 +289,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
 
     const bool no_progress = pred <= 1e-15 * (1.0 + std::abs(phi)) || step <= 1e-15 * (1.0 + x_norm);
     if (no_progress && adaptive && reset_scales_allowed()) {
-      ResetScales();
+      reset_scales();
       rec.lp_solves = lp.solves() - lp_before;
       rec.lp_iterations = lp.total_iterations() - it_before;
       rec.accepted = false;
@@ -495,7 +495,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     if (phase1 && rec.feasible) { outcome = {SolveStatus::kConverged, "phase 1 found a feasible point"}; break; }
     if (small_step && rec.feasible) {
       if (adaptive && reset_scales_allowed()) {
-        ResetScales();
+        reset_scales();
         continue;
       }
       outcome = {SolveStatus::kConverged, "", true};
