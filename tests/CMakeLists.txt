@@ -45,6 +45,16 @@ if(TARGET reliability_tests)
   set_tests_properties(reliability.validate_random PROPERTIES TIMEOUT 900)
 endif()
 slp_add_test_dir(bench pathplan_bench_core)
+if(TARGET bench_tests)
+  # The driver as a user runs it: files alone when only --paper is given.
+  add_test(NAME bench.cli_paper_files_alone
+    COMMAND pathplan-bench --paper ${PROJECT_SOURCE_DIR}/problems/path/examples/luh-lin-1981.json
+            --solvers trust-region --repeat 1 --no-fork --quiet)
+  set_tests_properties(bench.cli_paper_files_alone PROPERTIES
+    PASS_REGULAR_EXPRESSION "luh-lin-1981.json +- +trust-region +converged"
+    FAIL_REGULAR_EXPRESSION "\n10+ "
+    TIMEOUT 120)
+endif()
 slp_add_test_dir(pathplan pathplan_core)
 if(TARGET pathplan_tests)
   add_dependencies(pathplan_tests pathplan)

@@ -19,7 +19,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> papers;
   pathbench::BenchConfig config;
   bool markdown = false, no_fork = false, quiet = false;
-  app.add_option("--segments", segments, "Path sizes M")->delimiter(',');
+  CLI::Option* segments_option =
+      app.add_option("--segments", segments,
+                     "Path sizes M (default 100,1000,10000,100000, or none with --paper)")
+          ->delimiter(',');
   app.add_option("--seeds", seeds, "Generator seeds")->delimiter(',');
   app.add_option("--solvers", solvers, "trust-region, map, dapa, ipopt")->delimiter(',');
   app.add_option("--paper", papers, "Also solve these path files (e.g. the paper's example)");
@@ -40,6 +43,9 @@ int main(int argc, char** argv) {
       i.file = f;
       config.instances.push_back(i);
     }
+    // Files alone when only files were asked for: the default sizes run to
+    // 1e5 segments (a quarter of an hour).
+    if (!papers.empty() && segments_option->count() == 0) segments.clear();
     for (int m : segments)
       for (std::uint64_t seed : seeds) {
         pathbench::Instance i;

@@ -229,7 +229,18 @@ Outcome RunAlgorithm(SolveContext& ctx, EvaluatedPoint& x) {
   if (o.algorithm == Algorithm::kTrustRegion) {
     Outcome linear = SatisfyLinearRows(ctx, x);
     if (linear.status != SolveStatus::kConverged) return linear;
-    return RunTrustRegion(ctx, x, /*phase1=*/false);
+    Outcome out = RunTrustRegion(ctx, x, /*phase1=*/false);
+    // The iterate wandered off and stalled at an infeasible point after a
+    // feasible one had been seen: start once more from that point, with
+    // the initial radius and penalty (on 1500 validation paths a quarter of
+    // the stalls ended so, some of them 6 % above Ipopt's ET).
+    if (out.status == SolveStatus::kInfeasibleProblem && ctx.has_best &&
+        o.trust_region.restart_from_best && !ctx.TimeUp() &&
+        ctx.next_iteration <= o.termination.max_iterations) {
+      x = ctx.best;
+      out = RunTrustRegion(ctx, x, /*phase1=*/false);
+    }
+    return out;
   }
   if (!ctx.model.IsFeasible(x)) {
     if (!o.phase1) return {SolveStatus::kInfeasibleStart, StartViolationMessage(ctx.model, x)};

@@ -178,7 +178,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   };
   auto merit = [&](const EvaluatedPoint& p) { return weight * p.f + nu * model.L1Violation(p); };
   Outcome outcome{SolveStatus::kIterationLimit, "iteration limit reached"};
-  const int max_iterations = o.termination.max_iterations;
+  // The main run shares the iteration limit with any run before it (the
+  // restart from the best feasible point, engine.cpp); a phase 1 has its own.
+  const int max_iterations =
+      phase1 ? o.termination.max_iterations : o.termination.max_iterations - (ctx.next_iteration - 1);
   int lp_failures = 0;  // consecutive numerical LP failures
   int polish_wait = 0, polish_backoff = 1;  // early polish (see options)
   int restore_wait = 0, restore_backoff = 1;  // restore_infeasible_iterates

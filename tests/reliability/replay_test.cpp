@@ -113,6 +113,19 @@ TEST(Replay, SecondOrderCorrectionOfSlowStepsLetsTheRadiusGrow) {
   EXPECT_LE(problem.MaxRelativeViolation(r.x), 1e-9);
 }
 
+// On this path the trust region's iterate wandered into an infeasible
+// region where no step was accepted down to the minimum radius; the solve
+// returned its best feasible point, ET 2339.2135, 6.5 % above Ipopt's
+// 2195.6350. It now runs once more from that point
+// (TrustRegionOptions::restart_from_best) and reaches Ipopt's ET.
+TEST(Replay, TrustRegionRestartsFromTheBestFeasiblePointAfterStallingInfeasible) {
+  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index1100137.json";
+  const pathplan::PlanOutcome out = pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  EXPECT_TRUE(out.result.feasible);
+  EXPECT_LT(out.total_time, 2195.6351);
+  EXPECT_LE(out.relative_violation, 1e-9);
+}
+
 // The summary reports sampled ratios apart where the sampler's rounding
 // allowance is below 1e-9; each case carries its four allowances. On the
 // paper's example (blends of 0.4 s and more) all four resolve 1e-9.

@@ -190,6 +190,10 @@ struct TrustRegionOptions {
   /// creates another as large, so the ratio stays near 0.5 however small
   /// the radius is, and the radius stops growing.
   bool correct_slow_steps = true;
+  /// When the iterate stalls at an infeasible point after a feasible point
+  /// has been seen, run the trust region once more from the best feasible
+  /// point (initial radius and penalty; the iteration limit is shared).
+  bool restart_from_best = true;
 };
 
 struct FeasibilityTolerance {
