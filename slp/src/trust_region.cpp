@@ -290,33 +290,26 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     const bool feasible = model.IsFeasible(x);
     rec.max_step_bound = radius;
 
-    const bool no_progress = pred <= 1e-15 * (1.0 + std::abs(phi)) || step <= 1e-15 * (1.0 + x_norm);
-    if (no_progress && adaptive && reset_scales_allowed()) {
-      reset_scales();
+    // No predicted progress: x is stationary for the penalty model, unless
+    // shrunk box scales are what stops it (then they are reset once).
+    if (pred <= 1e-15 * (1.0 + std::abs(phi)) || step <= 1e-15 * (1.0 + x_norm)) {
+      const bool rescale = adaptive && reset_scales_allowed();
       rec.lp_solves = lp.solves() - lp_before;
       rec.lp_iterations = lp.total_iterations() - it_before;
       rec.accepted = false;
       rec.feasible = feasible;
       rec.max_violation = model.MaxViolation(x);
-      rec.note = "no predicted reduction; box scales reset";
-      if (!ctx.Record(rec, x)) {
-        ++ctx.next_iteration;
-        outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
-        break;
+      rec.note = rescale ? "no predicted reduction; box scales reset" : "no predicted reduction";
+      const bool go_on = ctx.Record(rec, x);
+      ++ctx.next_iteration;
+      if (rescale) {
+        if (!go_on) {
+          outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
+          break;
+        }
+        reset_scales();
+        continue;
       }
-      ++ctx.next_iteration;
-      continue;
-    }
-    // No predicted progress: x is stationary for the penalty model.
-    if (no_progress) {
-      rec.lp_solves = lp.solves() - lp_before;
-      rec.lp_iterations = lp.total_iterations() - it_before;
-      rec.accepted = false;
-      rec.feasible = feasible;
-      rec.max_violation = model.MaxViolation(x);
-      rec.note = "no predicted reduction";
-      (void)ctx.Record(rec, x);
-      ++ctx.next_iteration;
       if (feasible) {
         outcome = {SolveStatus::kConverged, "", !phase1};
         if (!phase1) {

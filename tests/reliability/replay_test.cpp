@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <string>
 
 #include "checks.h"
 #include "plan.h"
@@ -16,6 +17,12 @@
 namespace {
 
 namespace fs = std::filesystem;
+
+// A saved case (tests/reliability/cases) planned as `pathplan solve` does.
+pathplan::PlanOutcome PlanSavedCase(const std::string& name) {
+  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases" / name;
+  return pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+}
 
 TEST(Replay, SavedCasesPassEveryCheck) {
   const fs::path dir = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases";
@@ -63,8 +70,7 @@ TEST(Replay, FormerlyStuckCasesEndWellBeforeTheIterationLimit) {
 // 671032.376, 25 s above the optimum that a fresh CLP model of the same LP
 // reached. The backend now drops the factors whenever the matrix changes.
 TEST(Replay, StaleLpScalingNoLongerStopsTheTrustRegionAboveTheOptimum) {
-  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index200025.json";
-  const pathplan::PlanOutcome out = pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index200025.json");
   EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
   EXPECT_LT(out.total_time, 671007.5);
   EXPECT_LE(out.relative_violation, 1e-9);
@@ -76,8 +82,7 @@ TEST(Replay, StaleLpScalingNoLongerStopsTheTrustRegionAboveTheOptimum) {
 // the optimum (also at 3000 iterations). With the scales it converges in
 // 78 iterations to 7.143287.
 TEST(Replay, BoxScalesEndTheZigZagCreepOfTheTrustRegion) {
-  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index1100512.json";
-  const pathplan::PlanOutcome out = pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100512.json");
   EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
   EXPECT_LT(out.result.iterations, 200);
   EXPECT_LT(out.total_time, 7.1433);
@@ -89,8 +94,7 @@ TEST(Replay, BoxScalesEndTheZigZagCreepOfTheTrustRegion) {
 // the solve stopped there ("stalled", ET 1029.369, 1.9 % above). The scales
 // are now reset to 1 once and the solve goes on, to 1010.201148 (converged).
 TEST(Replay, ShrunkBoxScalesAreResetBeforeTheSolveStops) {
-  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index1101322.json";
-  const pathplan::PlanOutcome out = pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1101322.json");
   EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
   EXPECT_LT(out.total_time, 1010.2012);
   EXPECT_LE(out.relative_violation, 1e-9);
@@ -119,8 +123,7 @@ TEST(Replay, SecondOrderCorrectionOfSlowStepsLetsTheRadiusGrow) {
 // 2195.6350. It now runs once more from that point
 // (TrustRegionOptions::restart_from_best) and reaches Ipopt's ET.
 TEST(Replay, TrustRegionRestartsFromTheBestFeasiblePointAfterStallingInfeasible) {
-  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index1100137.json";
-  const pathplan::PlanOutcome out = pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100137.json");
   EXPECT_TRUE(out.result.feasible);
   EXPECT_LT(out.total_time, 2195.6351);
   EXPECT_LE(out.relative_violation, 1e-9);
