@@ -136,6 +136,31 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.initial_penalty = ParseDouble(k, v);
        }},
+      {{"tr_box_scales"},
+       "trust region: per-variable box scales, 0/1 (default 0; pathplan uses 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.adaptive_scaling = ParseBool(k, v);
+       }},
+      {{"tr_slow_step_correction"},
+       "trust region: second-order correction of slow accepted steps, 0/1 (default 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.correct_slow_steps = ParseBool(k, v);
+       }},
+      {{"tr_restart"},
+       "trust region: rerun from the best feasible point after an infeasible stall, 0/1 (default 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.restart_from_best = ParseBool(k, v);
+       }},
+      {{"tr_second_order"},
+       "trust region: EQP step on problems with only linear rows, 0/1 (default 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.second_order = ParseBool(k, v);
+       }},
+      {{"tr_polish"},
+       "trust region: Newton polish on the active set, 0/1 (default 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.polish = ParseBool(k, v);
+       }},
       {{"outlev", "print_level", "log"},
        "0: no iteration log, 1: iteration log (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

@@ -262,6 +262,26 @@ TEST(App, MapDapaAndKeyValueOptionsRun) {
   }
 }
 
+// The trust region's switches reach the solver: with the polish and the
+// EQP step off, Rosenbrock takes more iterations than with them.
+TEST(App, TrustRegionSwitchesChangeTheSolve) {
+  const auto iterations = [](const std::vector<std::string>& options) {
+    const std::string out = ScratchDir("cli") + "/rosenbr_switches.json";
+    std::vector<std::string> args = {NlDir() + "/rosenbr.nl", "-q", "-o", out};
+    args.insert(args.end(), options.begin(), options.end());
+    RunResult r = RunSlp(args);
+    EXPECT_LE(r.code, 1) << r.err;
+    return json::parse(ReadFileText(out)).at("iterations").get<int>();
+  };
+  const int defaults = iterations({});
+  const int plain = iterations({"tr_second_order=0", "tr_polish=0", "tr_box_scales=0",
+                                "tr_slow_step_correction=0", "tr_restart=0"});
+  EXPECT_GT(plain, defaults);
+  RunResult bad = RunSlp({NlDir() + "/rosenbr.nl", "-q", "tr_box_scales=maybe"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("tr_box_scales"), std::string::npos) << bad.err;
+}
+
 TEST(App, FiniteDifferencesFlagSolvesToo) {
   const std::string out = ScratchDir("cli") + "/hs022_fd.json";
   RunResult r = RunSlp({NlDir() + "/hs022.nl", "--finite-differences", "-q", "-o", out});
