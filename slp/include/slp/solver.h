@@ -136,7 +136,8 @@ struct TrustRegionOptions {
   /// accepted step) before the solve stops. Off by default: on the AMPL set
   /// it reaches the same 34 of 37 references but mostly in more iterations
   /// (hairy 22 -> 76). The path planner turns it on: random 1e4-segment
-  /// paths converge in ~60 iterations instead of 79-338 (docs/benchmarks.md).
+  /// paths (seeds 1-3) converge in 61-67 iterations, where seed 1 ran to
+  /// the 3000-iteration limit without them (docs/benchmarks.md).
   bool adaptive_scaling = false;
   /// At a converged point whose KKT residual is above the tolerance, try
   /// Newton's method on the active set's KKT system (finite-difference
