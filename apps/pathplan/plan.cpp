@@ -55,8 +55,8 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   // Per-variable box scales: near the optimum of a long path hundreds of
   // segment times zig-zag at the edge of one common box, which holds every
   // other variable to the same small step (docs/benchmarks.md, fifth
-  // session: 1e4 segments, seeds 1-3, in 61-67 iterations; seed 1 ran to
-  // the 3000-iteration limit without the scales).
+  // session: 1e4 segments, seeds 1-3, in 61-67 iterations; seed 1 took
+  // 338 without the scales).
   o.trust_region.adaptive_scaling = true;
   return o;
 }

@@ -136,8 +136,9 @@ struct TrustRegionOptions {
   /// accepted step) before the solve stops. Off by default: on the AMPL set
   /// it reaches the same 34 of 37 references but mostly in more iterations
   /// (hairy 22 -> 76). The path planner turns it on: random 1e4-segment
-  /// paths (seeds 1-3) converge in 61-67 iterations, where seed 1 ran to
-  /// the 3000-iteration limit without them (docs/benchmarks.md).
+  /// paths (seeds 1-3) converge in 61-67 iterations; seed 1 took 338 with
+  /// the slow-step correction alone and 3000 (the limit) with neither
+  /// (docs/benchmarks.md).
   bool adaptive_scaling = false;
   /// At a converged point whose KKT residual is above the tolerance, try
   /// Newton's method on the active set's KKT system (finite-difference
