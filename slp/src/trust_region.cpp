@@ -160,16 +160,15 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   if (!lp.Load(x)) return {SolveStatus::kLpFailure, "loading the LP failed: " + lp.last_error()};
   std::vector<double> lo(n), hi(n);
   std::vector<double> scale(n, 1.0), last_step(n, 0.0);
-  const bool adaptive = t.adaptive_scaling;
   // The per-variable scales can shrink a component's box to nothing while
   // that component is still needed (to remove a violation, or to move
-  // once its neighbours have settled); a stationary LP or a small step then
-  // means "stuck in this box", not "converged". Reset the scales once per
-  // accepted step and look again.
+  // once its neighbours have settled); a stationary LP, an infeasible LP or
+  // a small step then means "stuck in this box", not "converged". Reset the
+  // scales once per accepted step and look again.
   bool scales_reset_since_step = false;
-  const auto reset_scales_allowed = [&] {
-    if (scales_reset_since_step) return false;
-    return std::any_of(scale.begin(), scale.end(), [](double v) { return v < 1.0; });
+  const auto can_reset_scales = [&] {
+    return t.adaptive_scaling && !scales_reset_since_step &&
+           std::any_of(scale.begin(), scale.end(), [](double v) { return v < 1.0; });
   };
   const auto reset_scales = [&] {
     std::fill(scale.begin(), scale.end(), 1.0);
@@ -263,7 +262,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       // A box some of whose scales have shrunk to almost nothing can make
       // the exact linear rows infeasible (x_k meets them only within the
       // tolerance): widen it again before shrinking the radius.
-      const bool rescale = adaptive && reset_scales_allowed();
+      const bool rescale = can_reset_scales();
       const bool retry = rescale || (++lp_failures <= 3 && radius * t.shrink_factor >= t.min_radius);
       rec.note = std::string("LP ") + ToString(status) +
                  (rescale ? "; box scales reset" : retry ? "; radius shrunk" : "");
@@ -293,7 +292,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     // No predicted progress: x is stationary for the penalty model, unless
     // shrunk box scales are what stops it (then they are reset once).
     if (pred <= 1e-15 * (1.0 + std::abs(phi)) || step <= 1e-15 * (1.0 + x_norm)) {
-      const bool rescale = adaptive && reset_scales_allowed();
+      const bool rescale = can_reset_scales();
       rec.lp_solves = lp.solves() - lp_before;
       rec.lp_iterations = lp.total_iterations() - it_before;
       rec.accepted = false;
@@ -381,7 +380,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     if (accepted) {
       rec.step_norm = InfNormDiff(trial.x, x.x);
       small_step = SmallStepInEveryComponent(x.x, trial.x, o.termination.step_tolerance);
-      if (adaptive) AdaptScales(x.x, trial.x, radius, scale, last_step);
+      if (t.adaptive_scaling) AdaptScales(x.x, trial.x, radius, scale, last_step);
       if (!small_step) scales_reset_since_step = false;
       if (ratio >= t.grow_ratio && step >= 0.5 * radius)
         radius = std::min(radius * t.grow_factor, t.max_radius);
@@ -490,7 +489,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     ++ctx.next_iteration;
     if (phase1 && rec.feasible) { outcome = {SolveStatus::kConverged, "phase 1 found a feasible point"}; break; }
     if (small_step && rec.feasible) {
-      if (adaptive && reset_scales_allowed()) {
+      if (can_reset_scales()) {
         reset_scales();
         continue;
       }
