@@ -229,12 +229,16 @@ Outcome RunAlgorithm(SolveContext& ctx, EvaluatedPoint& x) {
   if (o.algorithm == Algorithm::kTrustRegion) {
     Outcome linear = SatisfyLinearRows(ctx, x);
     if (linear.status != SolveStatus::kConverged) return linear;
+    const std::vector<double> start = x.x;
     Outcome out = RunTrustRegion(ctx, x, /*phase1=*/false);
     // The iterate wandered off and stalled at an infeasible point after a
     // feasible one had been seen: start once more from that point, with
     // the initial radius and penalty (on 1500 validation paths a quarter of
-    // the stalls ended so, some of them 6 % above Ipopt's ET).
-    if (out.status == SolveStatus::kInfeasibleProblem && ctx.has_best &&
+    // the stalls ended so, some of them 6 % above Ipopt's ET). The run is
+    // deterministic, so when the best point is the start itself a restart
+    // would replay it: at 1e5 segments one repeated 64 iterations (~10 min)
+    // and stalled at the same point.
+    if (out.status == SolveStatus::kInfeasibleProblem && ctx.has_best && ctx.best.x != start &&
         o.trust_region.restart_from_best && !ctx.TimeUp() &&
         ctx.next_iteration <= o.termination.max_iterations) {
       x = ctx.best;

@@ -129,6 +129,18 @@ TEST(Replay, TrustRegionRestartsFromTheBestFeasiblePointAfterStallingInfeasible)
   EXPECT_LE(out.relative_violation, 1e-9);
 }
 
+// Here the trust region stalls at an infeasible point and no iterate was
+// ever feasible, so the best feasible point is the start itself. The
+// restart from it used to replay the same deterministic run (20 more
+// iterations, the same stall); it is no longer made. The returned point,
+// the start's feasible best, is unchanged.
+TEST(Replay, TrustRegionDoesNotReplayItselfFromItsStartPoint) {
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100897.json");
+  EXPECT_TRUE(out.result.feasible);
+  EXPECT_LE(out.result.iterations, 25);  // 40 with the replay
+  EXPECT_NEAR(out.total_time, 1238.086491, 1e-6);
+}
+
 // The summary reports sampled ratios apart where the sampler's rounding
 // allowance is below 1e-9; each case carries its four allowances. On the
 // paper's example (blends of 0.4 s and more) all four resolve 1e-9.
