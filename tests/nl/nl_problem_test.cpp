@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -222,6 +223,30 @@ TEST(NlProblem, EvaluationErrorReturnsFailed) {
   EXPECT_NEAR(f, 0.0, 1e-15);
   ASSERT_EQ(p.objective_gradient(x, g), EvalStatus::kOk);
   EXPECT_NEAR(g[0], 1.0, 1e-15);
+}
+
+// ASL's reader sets the x87 precision to 53 bits for the whole process;
+// the reader restores the caller's floating-point environment, so long
+// double arithmetic (the LP's row bounds are summed in it) keeps its
+// precision after a model is read, and evaluations still work.
+TEST(NlProblem, ReadingAModelKeepsLongDoublePrecision) {
+  if constexpr (std::numeric_limits<long double>::digits <= 53) {
+    GTEST_SKIP() << "long double is no wider than double here";
+  } else {
+    const auto one_plus_tiny = [] {
+      volatile long double one = 1.0L;
+      volatile long double tiny = std::numeric_limits<long double>::epsilon();
+      return one + tiny;
+    };
+    ASSERT_NE(one_plus_tiny(), 1.0L);
+    NlProblem p(NlDir() + "/hs100.nl");
+    EXPECT_NE(one_plus_tiny(), 1.0L);
+    std::vector<double> x(p.num_variables());
+    ASSERT_TRUE(p.start_point(x));
+    double f = 0.0;
+    EXPECT_EQ(p.objective(x, f), EvalStatus::kOk);
+    EXPECT_NE(one_plus_tiny(), 1.0L);
+  }
 }
 
 TEST(NlProblem, SeveralModelsAliveAtOnce) {

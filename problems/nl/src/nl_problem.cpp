@@ -6,6 +6,7 @@
 #include "slp/nl/nl_problem.h"
 
 #include <cerrno>
+#include <cfenv>
 #include <cmath>
 #include <csetjmp>
 #include <cstdio>
@@ -692,6 +693,23 @@ extern "C" __attribute__((weak)) void mainexit_ASL(int n) {
   std::exit(n);
 }
 
+// ASL's reader sets the x87 control word to 53-bit precision
+// (fpinit_ASL), for the whole process: every later long double operation
+// then rounds like a double. The engine sums the LP's row bounds in long
+// double (lp_subproblem.cpp), so after one .nl model had been read a path
+// solve in the same process took another course (a replay test went from
+// ET 1238.09 to 1213.60). The reader restores the caller's environment.
+class FloatingPointEnvironmentGuard {
+ public:
+  FloatingPointEnvironmentGuard() { std::fegetenv(&saved_); }
+  ~FloatingPointEnvironmentGuard() { std::fesetenv(&saved_); }
+  FloatingPointEnvironmentGuard(const FloatingPointEnvironmentGuard&) = delete;
+  FloatingPointEnvironmentGuard& operator=(const FloatingPointEnvironmentGuard&) = delete;
+
+ private:
+  std::fenv_t saved_;
+};
+
 // ASL's headers come after the code above: they define lower-case macros
 // (n_var, nlc, filename, exit, ...) that would rewrite it.
 // clang-format off
@@ -888,6 +906,7 @@ NlProblem::NlProblem(const std::string& path) : impl_(std::make_unique<Impl>()) 
   name_ = StemOf(stub_);
 
   // ---- read through ASL -----------------------------------------------------
+  const FloatingPointEnvironmentGuard keep_fp_environment;
   ASL* asl = ASL_alloc(ASL_read_fg);
   if (asl == nullptr) throw NlError(file + ": ASL_alloc failed");
   impl_->asl = asl;
