@@ -184,30 +184,39 @@ bool KktBetter(const KktEstimate& a, const KktEstimate& b) {
 }
 
 // Every candidate is an honest multiplier vector with its own residuals, so
-// the smallest residual is a valid certificate. Further candidates are only
-// tried while the tolerance is not met (each may cost a factorisation).
+// the smallest residual is a valid certificate.
+void Consider(KktEstimate k, KktEstimate& best) {
+  if (std::getenv("SLP_DEBUG_KKT"))  // prints each certificate candidate
+    std::fprintf(stderr, "kkt candidate %s: stationarity %g complementarity %g\n",
+                 k.residuals.multiplier_source.c_str(), k.residuals.stationarity,
+                 k.residuals.complementarity);
+  if (KktBetter(k, best)) best = std::move(k);
+}
+
+bool GoodCertificate(const SolveContext& ctx, const KktEstimate& k) {
+  return MeetsTolerance(k.residuals, ctx.options.termination.kkt_tolerance);
+}
+
+// The cheap candidates, each tried only while the tolerance is not met:
+// the certificate the algorithm brought, the final LP's duals, least
+// squares (one sparse QR).
 KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x, const Outcome& outcome) {
-  const double tol = ctx.options.termination.kkt_tolerance;
-  auto good = [&](const KktEstimate& k) { return MeetsTolerance(k.residuals, tol); };
   KktEstimate best;
-  auto consider = [&](KktEstimate k) {
-    if (std::getenv("SLP_DEBUG_KKT"))  // prints each certificate candidate
-      std::fprintf(stderr, "kkt candidate %s: stationarity %g complementarity %g\n",
-                   k.residuals.multiplier_source.c_str(), k.residuals.stationarity,
-                   k.residuals.complementarity);
-    if (KktBetter(k, best)) best = std::move(k);
-  };
-  if (outcome.kkt.residuals.computed() && outcome.kkt_x == x.x) consider(outcome.kkt);
-  if (!good(best) && !outcome.lp_y.empty())
-    consider(ComputeKkt(ctx.model, x, outcome.lp_y, outcome.lp_z, 1e-6));
-  // The certificate LPs can take as long as an iteration (tens of seconds
-  // at 1e5 segments): not once the time limit has passed.
-  for (double box : {1e-4, 1e-7}) {
-    if (good(best) || ctx.TimeUp()) break;
-    consider(CertifyInBox(ctx, x, box));
-  }
-  if (!good(best)) consider(ComputeKkt(ctx.model, x, {}, {}, 1e-6));  // least squares
+  if (outcome.kkt.residuals.computed() && outcome.kkt_x == x.x) Consider(outcome.kkt, best);
+  if (!GoodCertificate(ctx, best) && !outcome.lp_y.empty())
+    Consider(ComputeKkt(ctx.model, x, outcome.lp_y, outcome.lp_z, 1e-6), best);
+  if (!GoodCertificate(ctx, best)) Consider(ComputeKkt(ctx.model, x, {}, {}, 1e-6), best);
   return best;
+}
+
+// The dear candidates: duals of LPs in small boxes around x, each a cold
+// solve of an LP as large as the problem's. Not once the time limit has
+// passed.
+void CertifyInBoxes(SolveContext& ctx, const EvaluatedPoint& x, KktEstimate& best) {
+  for (double box : {1e-4, 1e-7}) {
+    if (GoodCertificate(ctx, best) || ctx.TimeUp()) return;
+    Consider(CertifyInBox(ctx, x, box), best);
+  }
 }
 
 std::string StartViolationMessage(const NlpModel& model, const EvaluatedPoint& x) {
@@ -270,11 +279,13 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   r.feasible = x.has_values && model.IsFeasible(x);
   if (x.has_values && !x.has_derivatives) (void)model.EvaluateDerivatives(x);
   if (x.has_values && x.has_derivatives) {
+    const bool may_polish = outcome.stop_rule_met && r.feasible &&
+                            ctx.options.algorithm == Algorithm::kTrustRegion &&
+                            ctx.options.trust_region.polish;
+    // The polish brings its own certificate and costs less than the box
+    // LPs, so they come after it (at 1e5 segments: BOX_NOTE).
     KktEstimate kkt = Certify(ctx, x, outcome);
-    const double tol = ctx.options.termination.kkt_tolerance;
-    const bool kkt_ok = MeetsTolerance(kkt.residuals, tol);
-    if (outcome.stop_rule_met && !kkt_ok && r.feasible &&
-        ctx.options.algorithm == Algorithm::kTrustRegion && ctx.options.trust_region.polish) {
+    if (may_polish && !GoodCertificate(ctx, kkt)) {
       KktEstimate polished;
       if (PolishKkt(model, x, kkt, PolishOptions{}, &polished)) {
         kkt = std::move(polished);
@@ -285,6 +296,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
         r.message = "KKT point polished by Newton's method on the active set";
       }
     }
+    CertifyInBoxes(ctx, x, kkt);
     r.kkt = kkt.residuals;
     r.constraint_multipliers = std::move(kkt.y);
     r.bound_multipliers = std::move(kkt.z);

@@ -141,6 +141,19 @@ TEST(Replay, TrustRegionDoesNotReplayItselfFromItsStartPoint) {
   EXPECT_NEAR(out.total_time, 1238.086491, 1e-6);
 }
 
+// The final certificate: the LP duals and least squares fail here, and the
+// cold LPs in small boxes around the point used to come before the Newton
+// polish, whose own certificate then had to beat theirs; the polish was
+// refused and the solve ended `stalled` at the optimum (84 LPs). The polish
+// now comes first and certifies it, and the box LPs (each a cold LP as
+// large as the problem's) are not solved (83 LPs).
+TEST(Replay, FinalPolishComesBeforeTheCertificateLps) {
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100112.json");
+  EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
+  EXPECT_NE(out.result.message.find("polished"), std::string::npos) << out.result.message;
+  EXPECT_NEAR(out.total_time, 133881.56, 0.01);
+}
+
 // The summary reports sampled ratios apart where the sampler's rounding
 // allowance is below 1e-9; each case carries its four allowances. On the
 // paper's example (blends of 0.4 s and more) all four resolve 1e-9.
