@@ -286,18 +286,28 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
     // LPs, so they come after it (at 1e5 segments, seed 1: the finish took
     // 30 s before, 3 s now).
     KktEstimate kkt = Certify(ctx, x, outcome);
-    if (may_polish && !GoodCertificate(ctx, kkt)) {
+    const auto polish = [&] {
       KktEstimate polished;
-      if (PolishKkt(model, x, kkt, PolishOptions{}, &polished)) {
-        kkt = std::move(polished);
-        r.x = x.x;
-        r.objective = x.f;
-        r.max_violation = model.MaxViolation(x);
-        r.feasible = model.IsFeasible(x);
-        r.message = "KKT point polished by Newton's method on the active set";
-      }
+      if (!PolishKkt(model, x, kkt, PolishOptions{}, &polished)) return;
+      kkt = std::move(polished);
+      r.x = x.x;
+      r.objective = x.f;
+      r.max_violation = model.MaxViolation(x);
+      r.feasible = model.IsFeasible(x);
+      r.message = "KKT point polished by Newton's method on the active set";
+    };
+    if (may_polish && !GoodCertificate(ctx, kkt)) polish();
+    if (!GoodCertificate(ctx, kkt)) {
+      // The polish starts from the multipliers it is given and must beat
+      // their residual. Given the box LPs' estimate it succeeds on other
+      // points than given the cheap one (on 50 000 validation paths 35
+      // converged only with the first, 22 only with the second), so a
+      // better estimate from the box LPs gets the polish once more.
+      const double before = std::max(kkt.residuals.stationarity, kkt.residuals.complementarity);
+      CertifyInBoxes(ctx, x, kkt);
+      const double after = std::max(kkt.residuals.stationarity, kkt.residuals.complementarity);
+      if (may_polish && r.feasible && !GoodCertificate(ctx, kkt) && after < before) polish();
     }
-    CertifyInBoxes(ctx, x, kkt);
     r.kkt = kkt.residuals;
     r.constraint_multipliers = std::move(kkt.y);
     r.bound_multipliers = std::move(kkt.z);
