@@ -63,9 +63,10 @@ double ToClpBound(double value) {
 // factorization took ~40 % of a 3e4-segment solve. Measured (pathplan solve,
 // same ET on every path): 1e4 segments (4e4 rows) 8.4/7.5/7.2 s ->
 // 6.0/5.6/5.1 s on seeds 1-3; 3e4 segments 50.1 s -> 26.7 s; the cold first
-// LP at 3e4, 61 000 pivots: 9.5 s -> 1.9 s; 1e5 segments (seed 1) 829 s ->
-// 245 s, peak memory 566 -> 584 MB. 20 sqrt(rows) and 40 sqrt(rows) were
-// no better; below 400 rows the rule keeps CLP's 200 (no change).
+// LP at 3e4, 61 000 pivots: 9.5 s -> 1.9 s; 1e5 segments (seed 1) 245 s,
+// peak memory 584 MB (the fifth session's benchmark: 829 s, 566 MB).
+// 20 sqrt(rows) and 40 sqrt(rows) were no better; below 400 rows the rule
+// keeps CLP's 200 (no change).
 int FactorizationFrequency(int rows) {
   return std::max(200, static_cast<int>(10.0 * std::sqrt(static_cast<double>(rows))));
 }
