@@ -184,13 +184,15 @@ bool KktBetter(const KktEstimate& a, const KktEstimate& b) {
 }
 
 // Every candidate is an honest multiplier vector with its own residuals, so
-// the smallest residual is a valid certificate.
-void Consider(KktEstimate k, KktEstimate& best) {
+// the smallest residual is a valid certificate. True if k is kept.
+bool Consider(KktEstimate k, KktEstimate& best) {
   if (std::getenv("SLP_DEBUG_KKT"))  // prints each certificate candidate
     std::fprintf(stderr, "kkt candidate %s: stationarity %g complementarity %g\n",
                  k.residuals.multiplier_source.c_str(), k.residuals.stationarity,
                  k.residuals.complementarity);
-  if (KktBetter(k, best)) best = std::move(k);
+  if (!KktBetter(k, best)) return false;
+  best = std::move(k);
+  return true;
 }
 
 bool GoodCertificate(const SolveContext& ctx, const KktEstimate& k) {
@@ -211,12 +213,14 @@ KktEstimate Certify(SolveContext& ctx, const EvaluatedPoint& x, const Outcome& o
 
 // The dear candidates: duals of LPs in small boxes around x, each a cold
 // solve of an LP as large as the problem's. Not once the time limit has
-// passed.
-void CertifyInBoxes(SolveContext& ctx, const EvaluatedPoint& x, KktEstimate& best) {
+// passed. True if one of them replaced best.
+bool CertifyInBoxes(SolveContext& ctx, const EvaluatedPoint& x, KktEstimate& best) {
+  bool improved = false;
   for (double box : {1e-4, 1e-7}) {
-    if (GoodCertificate(ctx, best) || ctx.TimeUp()) return;
-    Consider(CertifyInBox(ctx, x, box), best);
+    if (GoodCertificate(ctx, best) || ctx.TimeUp()) break;
+    if (Consider(CertifyInBox(ctx, x, box), best)) improved = true;
   }
+  return improved;
 }
 
 std::string StartViolationMessage(const NlpModel& model, const EvaluatedPoint& x) {
@@ -303,10 +307,8 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
       // points than given the cheap one (on 50 000 validation paths 35
       // converged only with the first, 22 only with the second), so a
       // better estimate from the box LPs gets the polish once more.
-      const double before = std::max(kkt.residuals.stationarity, kkt.residuals.complementarity);
-      CertifyInBoxes(ctx, x, kkt);
-      const double after = std::max(kkt.residuals.stationarity, kkt.residuals.complementarity);
-      if (may_polish && r.feasible && !GoodCertificate(ctx, kkt) && after < before) polish();
+      const bool improved = CertifyInBoxes(ctx, x, kkt);
+      if (may_polish && r.feasible && !GoodCertificate(ctx, kkt) && improved) polish();
     }
     r.kkt = kkt.residuals;
     r.constraint_multipliers = std::move(kkt.y);
