@@ -237,6 +237,32 @@ std::string StartViolationMessage(const NlpModel& model, const EvaluatedPoint& x
   return s.str();
 }
 
+// Before a restart from the best feasible point: if that point already
+// passes the KKT test (least-squares multipliers, else after a Newton
+// polish), the restart can only come back to it. At 1e5 segments one did,
+// after 9 rejected iterations and a cold LP of 229 000 pivots (~25 s).
+// Returns kConverged with the certificate, else kIterationLimit.
+Outcome CertifiedBest(SolveContext& ctx) {
+  Outcome done{SolveStatus::kConverged,
+               "the iterate stalled at an infeasible point; the best feasible point passes the "
+               "KKT test",
+               /*met=*/true};
+  KktEstimate k = ComputeKkt(ctx.model, ctx.best, {}, {}, 1e-6);
+  if (!GoodCertificate(ctx, k) && ctx.options.trust_region.polish) {
+    EvaluatedPoint p = ctx.best;
+    KktEstimate polished;
+    if (PolishKkt(ctx.model, p, k, PolishOptions{}, &polished) && GoodCertificate(ctx, polished) &&
+        ctx.model.IsFeasible(p) && p.f <= ctx.best.f) {
+      ctx.OfferBest(p);
+      if (ctx.best.x == p.x) k = std::move(polished);
+    }
+  }
+  if (!GoodCertificate(ctx, k)) return {SolveStatus::kIterationLimit, ""};
+  done.kkt = std::move(k);
+  done.kkt_x = ctx.best.x;
+  return done;
+}
+
 Outcome RunAlgorithm(SolveContext& ctx, EvaluatedPoint& x) {
   const SolverOptions& o = ctx.options;
   if (o.algorithm == Algorithm::kTrustRegion) {
@@ -254,6 +280,10 @@ Outcome RunAlgorithm(SolveContext& ctx, EvaluatedPoint& x) {
     if (out.status == SolveStatus::kInfeasibleProblem && ctx.has_best && ctx.best.x != start &&
         o.trust_region.restart_from_best && !ctx.TimeUp() &&
         ctx.next_iteration <= o.termination.max_iterations) {
+      if (Outcome done = CertifiedBest(ctx); done.status == SolveStatus::kConverged) {
+        x = ctx.best;
+        return done;
+      }
       x = ctx.best;
       out = RunTrustRegion(ctx, x, /*phase1=*/false);
     }

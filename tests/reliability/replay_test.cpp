@@ -141,6 +141,20 @@ TEST(Replay, TrustRegionDoesNotReplayItselfFromItsStartPoint) {
   EXPECT_NEAR(out.total_time, 1238.086491, 1e-6);
 }
 
+// The trust region stalls at an infeasible point after iteration 15; its
+// best feasible point (iteration 10) is a KKT point once polished. The
+// restart from it used to take 5 more iterations to come back there (at
+// 1e5 segments such a restart cost a cold LP and ~25 s); the best point is
+// now certified first and returned.
+TEST(Replay, StallAtACertifiedBestPointEndsWithoutARestart) {
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100102.json");
+  EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
+  EXPECT_NE(out.result.message.find("passes the KKT test"), std::string::npos)
+      << out.result.message;
+  EXPECT_LE(out.result.iterations, 15);  // 20 with the restart
+  EXPECT_NEAR(out.total_time, 188.5529252, 1e-6);
+}
+
 // The final certificate: the LP duals and least squares fail here, and the
 // cold LPs in small boxes around the point used to come before the Newton
 // polish, whose own certificate then had to beat theirs; the polish was

@@ -195,7 +195,8 @@ struct TrustRegionOptions {
   /// When the iterate stalls at an infeasible point after a feasible point
   /// has been seen, run the trust region once more from the best feasible
   /// point (initial radius and penalty; the iteration limit is shared).
-  /// Not when that point is the start itself: the run would replay.
+  /// Not when that point is the start itself (the run would replay), nor
+  /// when it already passes the KKT test (it is returned, converged).
   bool restart_from_best = true;
 };
 
