@@ -54,6 +54,10 @@ class LinearizedLp {
   [[nodiscard]] std::span<const double> reduced_costs() const {
     return backend_.reduced_costs().first(model_.n());
   }
+  /// Lets the backend free what it keeps for cheap re-solves (before the
+  /// restoration or the polish, which need memory of their own and are
+  /// followed by a relinearisation, after which the backend rebuilds anyway).
+  void ReleaseWorkspace() { backend_.ReleaseWorkspace(); }
   [[nodiscard]] double seconds() const { return seconds_; }
   [[nodiscard]] int solves() const { return solves_; }
   [[nodiscard]] int last_iterations() const { return last_iterations_; }

@@ -400,6 +400,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       if (!phase1 && t.restore_infeasible_iterates && !model.IsFeasible(x) && --restore_wait <= 0 &&
           time_for(restore_seconds)) {
         const double restore_start = ctx.Elapsed();
+        lp.ReleaseWorkspace();
         EvaluatedPoint r = x;
         RestorationOptions ro;
         ro.hold_active_rows = true;
@@ -429,6 +430,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
           f_before - x.f <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
           --polish_wait <= 0 && time_for(polish_seconds)) {
         const double polish_start = ctx.Elapsed();
+        lp.ReleaseWorkspace();
         const bool x_feasible = model.IsFeasible(x);
         const KktEstimate current = ComputeKkt(model, x, {}, {}, 1e-6);
         KktEstimate polished;
@@ -507,6 +509,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     }
   }
   ctx.CountLp(lp);
+  lp.ReleaseWorkspace();  // the backend outlives this LP (Finish polishes next)
   return outcome;
 }
 

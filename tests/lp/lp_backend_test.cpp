@@ -488,6 +488,81 @@ TEST(ClpBackendTest, ManyCoefficientChangesMatchAFreshSolve) {
   }
 }
 
+// From 10 000 rows on the backend keeps CLP's work areas and factorization
+// between solves and reuses them when only bounds or costs changed. Every
+// kind of change is followed by a warm solve that must agree with a fresh
+// backend's cold solve of the same LP, and be a certified optimum.
+TEST(ClpBackendTest, LargeLpReSolvesMatchFreshSolves) {
+  LpModel m = RandomLp(23, 10000, 2500, 0.05);
+  auto lp = Loaded(m);
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  const auto expect_fresh = [&](const char* what) {
+    ExpectKkt(m, *lp, 1e-6);
+    auto fresh = Loaded(m);
+    ASSERT_EQ(fresh->Solve(Cold()), LpStatus::kOptimal) << what;
+    EXPECT_NEAR(lp->objective_value(), fresh->objective_value(),
+                1e-7 * (1 + std::fabs(fresh->objective_value())))
+        << what;
+  };
+  // Row bounds only (a second-order correction's kind of change).
+  for (int i = 0; i < m.num_rows; i += 13) m.row_upper[i] *= 0.7;
+  ASSERT_TRUE(lp->SetRowBounds(m.row_lower, m.row_upper));
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  expect_fresh("row bounds");
+  // Costs only (steering).
+  for (int j = 0; j < m.num_cols; j += 3) m.objective[j] *= 1.5;
+  ASSERT_TRUE(lp->SetObjective(m.objective));
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  expect_fresh("objective");
+  // Column bounds only (a smaller trust region).
+  for (int j = 0; j < m.num_cols; j += 2) m.col_upper[j] = 2.0;
+  ASSERT_TRUE(lp->SetColumnBounds(m.col_lower, m.col_upper));
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  expect_fresh("column bounds");
+  // Matrix values, some of them to and from zero: the kept factorization
+  // must not be used.
+  std::vector<int> positions;
+  std::vector<double> values;
+  for (int p = 0; p < static_cast<int>(m.values.size()); p += 17) {
+    const double v = m.values[p] == 0.0 ? 0.8 : (positions.size() % 4 == 3 ? 0.0 : m.values[p] * 1.3);
+    positions.push_back(p);
+    values.push_back(v);
+    m.values[p] = v;
+  }
+  ASSERT_TRUE(lp->SetMatrixValues(positions, values));
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  expect_fresh("matrix values");
+  // The same values again (relinearised at the same point), then bounds.
+  ASSERT_TRUE(lp->SetMatrixValues(positions, values));
+  for (int i = 1; i < m.num_rows; i += 11) m.row_upper[i] *= 1.2;
+  ASSERT_TRUE(lp->SetRowBounds(m.row_lower, m.row_upper));
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  expect_fresh("same matrix values and row bounds");
+  // Releasing the kept state leaves the results as they were.
+  const std::vector<double> x(lp->primal().begin(), lp->primal().end());
+  const std::vector<double> y(lp->row_duals().begin(), lp->row_duals().end());
+  const std::vector<double> d(lp->reduced_costs().begin(), lp->reduced_costs().end());
+  lp->ReleaseWorkspace();
+  lp->ReleaseWorkspace();  // twice is harmless
+  EXPECT_EQ(std::vector<double>(lp->primal().begin(), lp->primal().end()), x);
+  EXPECT_EQ(std::vector<double>(lp->row_duals().begin(), lp->row_duals().end()), y);
+  EXPECT_EQ(std::vector<double>(lp->reduced_costs().begin(), lp->reduced_costs().end()), d);
+  for (int j = 1; j < m.num_cols; j += 2) m.col_upper[j] = 3.0;
+  ASSERT_TRUE(lp->SetColumnBounds(m.col_lower, m.col_upper));
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  expect_fresh("after release");
+  // A restored basis replaces the kept one.
+  const LpBasis basis = lp->SaveBasis();
+  for (int i = 2; i < m.num_rows; i += 7) m.row_upper[i] *= 0.9;
+  ASSERT_TRUE(lp->SetRowBounds(m.row_lower, m.row_upper));
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  ASSERT_TRUE(lp->RestoreBasis(basis));
+  for (int i = 3; i < m.num_rows; i += 7) m.row_upper[i] *= 0.9;
+  ASSERT_TRUE(lp->SetRowBounds(m.row_lower, m.row_upper));
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  expect_fresh("restored basis");
+}
+
 TEST(ClpBackendTest, ColumnAndRowBoundChanges) {
   LpModel m = TwoByTwo();
   auto lp = Loaded(m);

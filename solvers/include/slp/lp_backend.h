@@ -105,6 +105,12 @@ class LpBackend {
   /// Simplex (or barrier) iterations of the last Solve.
   [[nodiscard]] virtual int iterations() const = 0;
 
+  /// Frees what the backend keeps between solves to make a re-solve cheap
+  /// (CLP: its work areas and factorization). The last solve's results stay
+  /// readable and the next solve rebuilds what it needs; callers use it
+  /// before memory-hungry work between solves. Default: nothing is kept.
+  virtual void ReleaseWorkspace() {}
+
   [[nodiscard]] virtual LpBasis SaveBasis() const = 0;
   [[nodiscard]] virtual bool RestoreBasis(const LpBasis& basis) = 0;
 
