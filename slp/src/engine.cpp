@@ -247,14 +247,16 @@ Outcome CertifiedBest(SolveContext& ctx) {
                "the iterate stalled at an infeasible point; the best feasible point passes the "
                "KKT test",
                /*met=*/true};
-  KktEstimate k = ComputeKkt(ctx.model, ctx.best, {}, {}, 1e-6);
+  KktEstimate k = Certify(ctx, ctx.best, Outcome{});  // least squares
   if (!GoodCertificate(ctx, k) && ctx.options.trust_region.polish) {
     EvaluatedPoint p = ctx.best;
     KktEstimate polished;
+    // The polish allows its objective to exceed f by rounding; OfferBest
+    // would refuse such a point, so it is not taken.
     if (PolishKkt(ctx.model, p, k, PolishOptions{}, &polished) && GoodCertificate(ctx, polished) &&
         ctx.model.IsFeasible(p) && p.f <= ctx.best.f) {
       ctx.OfferBest(p);
-      if (ctx.best.x == p.x) k = std::move(polished);
+      k = std::move(polished);
     }
   }
   if (!GoodCertificate(ctx, k)) return {SolveStatus::kIterationLimit, ""};
