@@ -146,6 +146,8 @@ class ClpBackend final : public LpBackend {
   void ReleaseWorkspace() override;
   LpBasis SaveBasis() const override;
   bool RestoreBasis(const LpBasis& basis) override;
+  bool SetStartingBasis(std::span<const BasisStatus> cols,
+                        std::span<const BasisStatus> rows) override;
 
   const std::string& last_error() const override { return last_error_; }
   std::string name() const override { return "clp"; }
@@ -726,6 +728,27 @@ bool ClpBackend::RestoreBasis(const LpBasis& basis) {
     state_reusable_ = false;
     return true;
   });
+}
+
+bool ClpBackend::SetStartingBasis(std::span<const BasisStatus> cols,
+                                  std::span<const BasisStatus> rows) {
+  if (cols.size() != static_cast<size_t>(num_cols_) ||
+      rows.size() != static_cast<size_t>(num_rows_))
+    return Fail("SetStartingBasis: sizes do not match the model");
+  const auto code = [](BasisStatus s) {
+    switch (s) {
+      case BasisStatus::kBasic: return static_cast<int>(ClpSimplex::basic);
+      case BasisStatus::kAtLower: return static_cast<int>(ClpSimplex::atLowerBound);
+      case BasisStatus::kAtUpper: return static_cast<int>(ClpSimplex::atUpperBound);
+    }
+    return static_cast<int>(ClpSimplex::basic);
+  };
+  LpBasis basis;
+  basis.col_status.resize(cols.size());
+  basis.row_status.resize(rows.size());
+  std::transform(cols.begin(), cols.end(), basis.col_status.begin(), code);
+  std::transform(rows.begin(), rows.end(), basis.row_status.begin(), code);
+  return RestoreBasis(basis);
 }
 
 }  // namespace

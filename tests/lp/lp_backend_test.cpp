@@ -641,6 +641,56 @@ TEST(ClpBackendTest, SaveAndRestoreBasis) {
   EXPECT_GT(lp->iterations(), 0);
 }
 
+// A guessed starting basis in backend-neutral terms: the optimal basis
+// itself needs no pivots; a wrong guess (singular, too many or too few
+// basic variables) is repaired and the solve still ends at the optimum.
+TEST(ClpBackendTest, StartingBasisGuess) {
+  const LpModel m = RandomLp(5, 200, 300, 0.0);
+  auto reference = Loaded(m);
+  ASSERT_EQ(reference->Solve(Cold()), LpStatus::kOptimal);
+  const double optimum = reference->objective_value();
+  const int cold = reference->iterations();
+  ASSERT_GT(cold, 0);
+
+  // The optimal basis in BasisStatus terms (CLP's codes: 1 basic,
+  // 2 at upper, 3 at lower, 5 fixed).
+  const LpBasis optimal = reference->SaveBasis();
+  const auto neutral = [](int code) {
+    return code == 1 ? BasisStatus::kBasic : code == 2 ? BasisStatus::kAtUpper : BasisStatus::kAtLower;
+  };
+  std::vector<BasisStatus> cols(m.num_cols), rows(m.num_rows);
+  std::transform(optimal.col_status.begin(), optimal.col_status.end(), cols.begin(), neutral);
+  std::transform(optimal.row_status.begin(), optimal.row_status.end(), rows.begin(), neutral);
+
+  auto lp = Loaded(m);
+  ASSERT_TRUE(lp->SetStartingBasis(cols, rows)) << lp->last_error();
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal) << lp->last_error();
+  EXPECT_NEAR(lp->objective_value(), optimum, 1e-9 * (1.0 + std::fabs(optimum)));
+  EXPECT_EQ(lp->iterations(), 0) << "the guess is the optimal basis";
+  ExpectKkt(m, *lp);
+
+  // Wrong guesses: everything basic; everything nonbasic; half of each.
+  const std::vector<std::vector<BasisStatus>> col_guesses = {
+      std::vector<BasisStatus>(m.num_cols, BasisStatus::kBasic),
+      std::vector<BasisStatus>(m.num_cols, BasisStatus::kAtLower),
+      std::vector<BasisStatus>(m.num_cols, BasisStatus::kAtUpper)};
+  const std::vector<std::vector<BasisStatus>> row_guesses = {
+      std::vector<BasisStatus>(m.num_rows, BasisStatus::kAtUpper),
+      std::vector<BasisStatus>(m.num_rows, BasisStatus::kAtLower),
+      std::vector<BasisStatus>(m.num_rows, BasisStatus::kBasic)};
+  for (std::size_t g = 0; g < col_guesses.size(); ++g) {
+    auto other = Loaded(m);
+    ASSERT_TRUE(other->SetStartingBasis(col_guesses[g], row_guesses[g]));
+    ASSERT_EQ(other->Solve({}), LpStatus::kOptimal) << "guess " << g << ": " << other->last_error();
+    EXPECT_NEAR(other->objective_value(), optimum, 1e-7 * (1.0 + std::fabs(optimum))) << "guess " << g;
+    ExpectKkt(m, *other);
+  }
+
+  // Sizes must match.
+  EXPECT_FALSE(lp->SetStartingBasis(std::span(cols).first(10), rows));
+  EXPECT_FALSE(lp->last_error().empty());
+}
+
 // The point of the backend: after a small change, restarting from the old
 // basis must be cheaper than solving the changed LP from scratch.
 TEST(ClpBackendTest, WarmStartTakesFewerIterationsThanCold) {

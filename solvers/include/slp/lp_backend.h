@@ -65,6 +65,10 @@ struct LpSolveOptions {
   double time_limit = 1e30;      ///< Seconds per solve.
 };
 
+/// Backend-neutral status of a column or row in a starting basis
+/// (SetStartingBasis). A row's status refers to its activity.
+enum class BasisStatus { kBasic, kAtLower, kAtUpper };
+
 /// An opaque saved basis (status per column and per row).
 struct LpBasis {
   std::vector<int> col_status;  ///< Backend-specific status codes.
@@ -113,6 +117,17 @@ class LpBackend {
 
   [[nodiscard]] virtual LpBasis SaveBasis() const = 0;
   [[nodiscard]] virtual bool RestoreBasis(const LpBasis& basis) = 0;
+  /// Sets a guessed starting basis for the next solve, in backend-neutral
+  /// terms (the caller's guess of the active set). The guess may be singular
+  /// or have the wrong number of basic variables: the backend repairs it.
+  /// Returns false if unsupported (the default) or on a size mismatch; the
+  /// next solve then starts as it would have.
+  [[nodiscard]] virtual bool SetStartingBasis(std::span<const BasisStatus> cols,
+                                              std::span<const BasisStatus> rows) {
+    (void)cols;
+    (void)rows;
+    return false;
+  }
 
   /// Text of the last failure.
   [[nodiscard]] virtual const std::string& last_error() const = 0;
