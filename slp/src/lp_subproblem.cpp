@@ -131,6 +131,42 @@ bool LinearizedLp::SetBox(std::span<const double> lower, std::span<const double>
   return backend_.SetColumnBounds(col_lower_, col_upper_);
 }
 
+bool LinearizedLp::CrashBasis(const EvaluatedPoint& p) {
+  const int n = model_.n(), m = model_.m();
+  if (m < n) return false;
+  // Relative slack of each row at p, to its nearer finite bound (rows with
+  // no finite bound are never guessed active).
+  struct Candidate {
+    double slack;
+    int row;
+    BasisStatus status;
+  };
+  std::vector<Candidate> rows_by_slack;
+  rows_by_slack.reserve(static_cast<std::size_t>(m));
+  for (int i = 0; i < m; ++i) {
+    const double lo = model_.g_lower()[i], up = model_.g_upper()[i], g = p.g[i];
+    const double below = std::isfinite(lo) ? std::abs(g - lo) / (1.0 + std::abs(lo)) : kInfinity;
+    const double above = std::isfinite(up) ? std::abs(up - g) / (1.0 + std::abs(up)) : kInfinity;
+    const double slack = std::min(below, above);
+    if (!std::isfinite(slack)) continue;
+    rows_by_slack.push_back(
+        {slack, i, above <= below ? BasisStatus::kAtUpper : BasisStatus::kAtLower});
+  }
+  if (static_cast<int>(rows_by_slack.size()) < n) return false;
+  // The n nearest (ties by row index, so the guess does not depend on the
+  // sort's implementation) are nonbasic, every x column is basic: a square
+  // basis, as many basic variables as rows.
+  std::partial_sort(rows_by_slack.begin(), rows_by_slack.begin() + n, rows_by_slack.end(),
+                    [](const Candidate& a, const Candidate& b) {
+                      return a.slack < b.slack || (a.slack == b.slack && a.row < b.row);
+                    });
+  std::vector<BasisStatus> cols(static_cast<std::size_t>(num_cols_), BasisStatus::kAtLower);
+  std::fill(cols.begin(), cols.begin() + n, BasisStatus::kBasic);
+  std::vector<BasisStatus> rows(static_cast<std::size_t>(m), BasisStatus::kBasic);
+  for (int q = 0; q < n; ++q) rows[rows_by_slack[q].row] = rows_by_slack[q].status;
+  return backend_.SetStartingBasis(cols, rows);
+}
+
 LpStatus LinearizedLp::Solve(const LpSolveOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const LpStatus status = backend_.Solve(options);

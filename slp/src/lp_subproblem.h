@@ -36,6 +36,12 @@ class LinearizedLp {
   /// Sets column bounds on x (elastic columns stay [0, inf)).
   [[nodiscard]] bool SetBox(std::span<const double> lower,
                             std::span<const double> upper);
+  /// Gives the backend a starting basis guessed from p's active set (see
+  /// TrustRegionOptions::crash_first_lp): the n rows nearest to a finite
+  /// bound (relative slack) nonbasic at that bound, every x column basic,
+  /// elastic columns at 0. Returns false, leaving the backend as it was, if
+  /// fewer than n rows have a finite bound or the backend takes no guess.
+  [[nodiscard]] bool CrashBasis(const EvaluatedPoint& p);
   /// Solves and accumulates timing and iteration counts.
   [[nodiscard]] LpStatus Solve(const LpSolveOptions& options);
 

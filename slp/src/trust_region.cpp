@@ -158,6 +158,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
 
   LinearizedLp lp(model, ctx.backend, /*elastic=*/true);
   if (!lp.Load(x)) return {SolveStatus::kLpFailure, "loading the LP failed: " + lp.last_error()};
+  if (t.crash_first_lp) (void)lp.CrashBasis(x);
   std::vector<double> lo(n), hi(n);
   std::vector<double> scale(n, 1.0), last_step(n, 0.0);
   // The per-variable scales can shrink a component's box to nothing while

@@ -57,6 +57,31 @@ TEST(TrustRegion, TangentPointOfHyperbola) {
   EXPECT_NEAR(r.objective, 2.0, 1e-7);
 }
 
+// crash_first_lp: a first LP started from the start point's active set
+// ends where the slack start ends. Hyperbola has as many rows as
+// variables, so the guess is made; Disk has fewer rows, so the guess is
+// skipped and the run is the slack start's, iteration for iteration.
+TEST(TrustRegion, FirstLpFromTheStartsActiveSet) {
+  SolverOptions crash = Tr();
+  crash.trust_region.crash_first_lp = true;
+  for (const std::vector<double>& start :
+       std::vector<std::vector<double>>{{0.2, 0.3}, {4.0, 2.0}, {1.0, 4.5}}) {
+    SmallProblem p = testing::Hyperbola(start);
+    const SolveResult a = Solve(p, Tr());
+    const SolveResult b = Solve(p, crash);
+    EXPECT_EQ(b.status, SolveStatus::kConverged) << b.FullReport();
+    EXPECT_NEAR(b.objective, a.objective, 1e-9);
+    EXPECT_NEAR(b.objective, 2.0, 1e-7);
+  }
+  SmallProblem disk = testing::Disk();
+  const SolveResult a = Solve(disk, Tr());
+  const SolveResult b = Solve(disk, crash);
+  EXPECT_EQ(b.status, a.status);
+  EXPECT_EQ(b.iterations, a.iterations);
+  EXPECT_EQ(b.lp_iterations, a.lp_iterations);
+  EXPECT_EQ(b.objective, a.objective);
+}
+
 TEST(TrustRegion, InfeasibleProblemIsReportedNotLooped) {
   // x^2 + y^2 <= 1 and x + y >= 3 (linear): no feasible point.
   SmallProblem p = testing::Disk({0.0, 0.0});

@@ -168,6 +168,15 @@ struct TrustRegionOptions {
   /// whole solves 3000 segments 1.38 s -> 0.92 s, 1e4 30.3 s -> 33.1 s
   /// (another path to the same ET). Default: the dual simplex (kAuto).
   LpAlgorithm first_lp_algorithm = LpAlgorithm::kAuto;
+  /// Start the first LP (and the first after a restart) from a basis
+  /// guessed from the point's active set instead of CLP's slack basis: the
+  /// n rows with the smallest relative slack nonbasic at their nearer bound,
+  /// every variable basic (skipped when fewer than n rows have a finite
+  /// bound). Off by default; the path planner turns it on, because its
+  /// start point holds every blend near its limit: the cold first LP took
+  /// 25 860 -> 8 525 pivots at 1e4 segments and 77 130 -> 26 540 at 3e4
+  /// (docs/benchmarks.md, eighth session).
+  bool crash_first_lp = false;
   /// Second-order (EQP) step, as in SLQP: the LP's active rows and bound
   /// columns form a working set, an equality-constrained QP with the
   /// finite-difference Hessian of the Lagrangian (LP duals as multipliers,
