@@ -58,6 +58,7 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   // session: 1e4 segments, seeds 1-3, in 61-67 iterations; seed 1 took
   // 338 without the scales).
   o.trust_region.adaptive_scaling = true;
+  o.trust_region.crash_first_lp = s.first_lp_active_set;
   return o;
 }
 

@@ -250,3 +250,32 @@ TEST(Replay, DISABLED_OpenCasesPassEveryCheck) {
 }
 
 }  // namespace
+
+namespace {
+
+// TrustRegionOptions::crash_first_lp (pathplan --first-lp-active-set): the
+// first LP starts from the start point's active set instead of the slack
+// basis. On this 1500-segment random path its cold LP (iteration 1) takes
+// less than half of the slack start's pivots (measured 1 176 against
+// 3 985), and both courses end at the same optimum.
+TEST(FirstLp, ActiveSetStartCutsTheColdLpAndKeepsTheOptimum) {
+  const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, 3);
+  pathplan::PlanSettings slack;
+  slack.max_iterations = 3000;
+  pathplan::PlanSettings active = slack;
+  active.first_lp_active_set = true;
+  const pathplan::PlanOutcome a = pathplan::Plan(spec, slack);
+  const pathplan::PlanOutcome b = pathplan::Plan(spec, active);
+  ASSERT_EQ(a.result.status, slp::SolveStatus::kConverged) << a.result.message;
+  ASSERT_EQ(b.result.status, slp::SolveStatus::kConverged) << b.result.message;
+  ASSERT_GE(a.result.history.size(), 2u);
+  ASSERT_GE(b.result.history.size(), 2u);
+  const int cold_slack = a.result.history[1].lp_iterations;
+  const int cold_active = b.result.history[1].lp_iterations;
+  EXPECT_GT(cold_slack, 0);
+  EXPECT_LT(2 * cold_active, cold_slack) << cold_active << " against " << cold_slack;
+  EXPECT_NEAR(b.total_time, a.total_time, 1e-7 * a.total_time);
+  EXPECT_LE(b.relative_violation, 1e-9);
+}
+
+}  // namespace
