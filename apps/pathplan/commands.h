@@ -22,7 +22,7 @@ struct SolveArgs {
   std::string row_form;   ///< "", "paper", "scaled".
   bool restoration = false;
   bool first_lp_barrier = false;  ///< --first-lp barrier
-  bool first_lp_active_set = false;  ///< --first-lp-active-set
+  bool first_lp_slack_basis = false;  ///< --first-lp-slack-basis
   int max_iterations = 500;
   double time_limit = 60.0;
   std::vector<double> start;  ///< Empty or {T, TAU}: overrides the file's start.

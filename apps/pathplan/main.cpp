@@ -65,8 +65,8 @@ int main(int argc, char** argv) {
   s->add_flag("--restoration", solve.restoration, "MAP/DAPA: Gauss-Newton restoration of trial points");
   s->add_flag("--first-lp-barrier", solve.first_lp_barrier,
               "Trust region: solve the first LP by barrier + crossover (long paths)");
-  s->add_flag("--first-lp-active-set", solve.first_lp_active_set,
-              "Trust region: start the first LP from the start point's active set (long paths)");
+  s->add_flag("--first-lp-slack-basis", solve.first_lp_slack_basis,
+              "Trust region: start the first LP from the slack basis, not the start point's active set");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
   s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(60.0);
   s->add_option("--start", solve.start, "Start from T,TAU for every segment and blend (may be infeasible)")

@@ -58,7 +58,12 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   // session: 1e4 segments, seeds 1-3, in 61-67 iterations; seed 1 took
   // 338 without the scales).
   o.trust_region.adaptive_scaling = true;
-  o.trust_region.crash_first_lp = s.first_lp_active_set;
+  // The first LP starts from the start point's active set: FeasibleStart
+  // leaves every blend near its acceleration limit and every tau on its
+  // shorter segment's T/K, so the guess is close to the LP's optimal basis
+  // (the cold LP took a third of the slack start's pivots from 1e3 to 1e5
+  // segments; docs/benchmarks.md, eighth session).
+  o.trust_region.crash_first_lp = !s.first_lp_slack_basis;
   return o;
 }
 

@@ -30,9 +30,9 @@ struct PlanSettings {
   std::optional<slp::path::RowForm> row_form;
   bool restoration = false;          ///< MAP/DAPA Gauss-Newton restoration.
   bool first_lp_barrier = false;     ///< TR: first LP by barrier (crossover).
-  /// TR: first LP from the start point's active set instead of CLP's
-  /// slack basis (TrustRegionOptions::crash_first_lp).
-  bool first_lp_active_set = false;
+  /// TR: first LP from CLP's slack basis instead of the start point's
+  /// active set (TrustRegionOptions::crash_first_lp, on by default).
+  bool first_lp_slack_basis = false;
   int max_iterations = 500;          ///< Iteration limit.
   double time_limit = 60.0;          ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.

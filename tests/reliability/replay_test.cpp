@@ -19,9 +19,22 @@ namespace {
 namespace fs = std::filesystem;
 
 // A saved case (tests/reliability/cases) planned as `pathplan solve` does.
-pathplan::PlanOutcome PlanSavedCase(const std::string& name) {
+pathplan::PlanOutcome PlanSavedCase(const std::string& name,
+                                    const pathplan::PlanSettings& settings = {}) {
   const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases" / name;
-  return pathplan::Plan(slp::path::ReadPathFile(file.string()), {});
+  return pathplan::Plan(slp::path::ReadPathFile(file.string()), settings);
+}
+
+// The course these cases were recorded on: the first LP from CLP's slack
+// basis (`pathplan solve --first-lp-slack-basis`; before the eighth session
+// the only start). From the start point's active set the trust region takes
+// another course on each of them, and the situation a test is about (a
+// stall, a restart, a polish refused) no longer arises, so these tests keep
+// the slack start to keep exercising it.
+pathplan::PlanSettings RecordedCourse() {
+  pathplan::PlanSettings s;
+  s.first_lp_slack_basis = true;
+  return s;
 }
 
 TEST(Replay, SavedCasesPassEveryCheck) {
@@ -123,7 +136,7 @@ TEST(Replay, SecondOrderCorrectionOfSlowStepsLetsTheRadiusGrow) {
 // 2195.6350. It now runs once more from that point
 // (TrustRegionOptions::restart_from_best) and reaches Ipopt's ET.
 TEST(Replay, TrustRegionRestartsFromTheBestFeasiblePointAfterStallingInfeasible) {
-  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100137.json");
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100137.json", RecordedCourse());
   EXPECT_TRUE(out.result.feasible);
   EXPECT_LT(out.total_time, 2195.6351);
   EXPECT_LE(out.relative_violation, 1e-9);
@@ -135,7 +148,7 @@ TEST(Replay, TrustRegionRestartsFromTheBestFeasiblePointAfterStallingInfeasible)
 // iterations, the same stall); it is no longer made. The returned point,
 // the start's feasible best, is unchanged.
 TEST(Replay, TrustRegionDoesNotReplayItselfFromItsStartPoint) {
-  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100897.json");
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100897.json", RecordedCourse());
   EXPECT_TRUE(out.result.feasible);
   EXPECT_LE(out.result.iterations, 25);  // 40 with the replay
   EXPECT_NEAR(out.total_time, 1238.086491, 1e-6);
@@ -147,7 +160,7 @@ TEST(Replay, TrustRegionDoesNotReplayItselfFromItsStartPoint) {
 // 1e5 segments such a restart cost a cold LP and ~25 s); the best point is
 // now certified first and returned.
 TEST(Replay, StallAtACertifiedBestPointEndsWithoutARestart) {
-  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100102.json");
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100102.json", RecordedCourse());
   EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
   EXPECT_NE(out.result.message.find("passes the KKT test"), std::string::npos)
       << out.result.message;
@@ -162,7 +175,7 @@ TEST(Replay, StallAtACertifiedBestPointEndsWithoutARestart) {
 // now comes first and certifies it, and the box LPs (each a cold LP as
 // large as the problem's) are not solved (83 LPs).
 TEST(Replay, FinalPolishComesBeforeTheCertificateLps) {
-  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100112.json");
+  const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100112.json", RecordedCourse());
   EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
   EXPECT_NE(out.result.message.find("polished"), std::string::npos) << out.result.message;
   EXPECT_NEAR(out.total_time, 133881.56, 0.01);
@@ -253,17 +266,18 @@ TEST(Replay, DISABLED_OpenCasesPassEveryCheck) {
 
 namespace {
 
-// TrustRegionOptions::crash_first_lp (pathplan --first-lp-active-set): the
-// first LP starts from the start point's active set instead of the slack
-// basis. On this 1500-segment random path its cold LP (iteration 1) takes
-// less than half of the slack start's pivots (measured 1 176 against
-// 3 985), and both courses end at the same optimum.
+// TrustRegionOptions::crash_first_lp (the path planner's default; off with
+// --first-lp-slack-basis): the first LP starts from the start point's
+// active set instead of the slack basis. On this 1500-segment random path
+// its cold LP (iteration 1) takes less than half of the slack start's
+// pivots (measured 1 176 against 3 985), and both courses end at the same
+// optimum.
 TEST(FirstLp, ActiveSetStartCutsTheColdLpAndKeepsTheOptimum) {
   const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, 3);
-  pathplan::PlanSettings slack;
-  slack.max_iterations = 3000;
-  pathplan::PlanSettings active = slack;
-  active.first_lp_active_set = true;
+  pathplan::PlanSettings active;
+  active.max_iterations = 3000;
+  pathplan::PlanSettings slack = active;
+  slack.first_lp_slack_basis = true;
   const pathplan::PlanOutcome a = pathplan::Plan(spec, slack);
   const pathplan::PlanOutcome b = pathplan::Plan(spec, active);
   ASSERT_EQ(a.result.status, slp::SolveStatus::kConverged) << a.result.message;
