@@ -141,6 +141,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.adaptive_scaling = ParseBool(k, v);
        }},
+      {{"tr_crash"},
+       "trust region: first LP from the start point's active set, 0/1 (default 0; pathplan uses 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.crash_first_lp = ParseBool(k, v);
+       }},
       {{"tr_slow_step_correction"},
        "trust region: second-order correction of slow accepted steps, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

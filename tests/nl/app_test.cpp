@@ -282,6 +282,18 @@ TEST(App, TrustRegionSwitchesChangeTheSolve) {
   EXPECT_NE(bad.err.find("tr_box_scales"), std::string::npos) << bad.err;
 }
 
+// tr_crash=1: the first LP from the start point's active set (hs022 has as
+// many rows as variables, so the guess is made) ends at the same optimum.
+TEST(App, CrashSwitchKeepsTheOptimum) {
+  const std::string out = ScratchDir("cli") + "/hs022_crash.json";
+  RunResult r = RunSlp({NlDir() + "/hs022.nl", "-q", "-o", out, "tr_crash=1"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(json::parse(ReadFileText(out)).at("objective").get<double>(), 1.0, 1e-8);
+  RunResult bad = RunSlp({NlDir() + "/hs022.nl", "-q", "tr_crash=2"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("tr_crash"), std::string::npos) << bad.err;
+}
+
 TEST(App, FiniteDifferencesFlagSolvesToo) {
   const std::string out = ScratchDir("cli") + "/hs022_fd.json";
   RunResult r = RunSlp({NlDir() + "/hs022.nl", "--finite-differences", "-q", "-o", out});
