@@ -669,7 +669,9 @@ TEST(ClpBackendTest, StartingBasisGuess) {
   EXPECT_EQ(lp->iterations(), 0) << "the guess is the optimal basis";
   ExpectKkt(m, *lp);
 
-  // Wrong guesses: everything basic; everything nonbasic; half of each.
+  // Wrong guesses: every column basic and every row nonbasic (too many
+  // basic variables); everything nonbasic (none basic); every row basic with
+  // the columns at their upper bounds (a slack basis on the other side).
   const std::vector<std::vector<BasisStatus>> col_guesses = {
       std::vector<BasisStatus>(m.num_cols, BasisStatus::kBasic),
       std::vector<BasisStatus>(m.num_cols, BasisStatus::kAtLower),

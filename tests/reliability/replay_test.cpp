@@ -262,10 +262,6 @@ TEST(Replay, DISABLED_OpenCasesPassEveryCheck) {
   }
 }
 
-}  // namespace
-
-namespace {
-
 // TrustRegionOptions::crash_first_lp (the path planner's default; off with
 // --first-lp-slack-basis): the first LP starts from the start point's
 // active set instead of the slack basis. On this 1500-segment random path
