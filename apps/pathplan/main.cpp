@@ -67,6 +67,8 @@ int main(int argc, char** argv) {
               "Trust region: solve the first LP by barrier + crossover (long paths)");
   s->add_flag("--first-lp-slack-basis", solve.first_lp_slack_basis,
               "Trust region: start the first LP from the slack basis, not the start point's active set");
+  s->add_flag("--no-backtracking", solve.no_backtracking,
+              "Trust region: after a rejected step shrink the radius and solve a new LP, without trying 1/2 and 1/4 of the step");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
   s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(60.0);
   s->add_option("--start", solve.start, "Start from T,TAU for every segment and blend (may be infeasible)")

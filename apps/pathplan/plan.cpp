@@ -64,6 +64,7 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   // (the cold LP took a third of the slack start's pivots from 1e3 to 1e5
   // segments; docs/benchmarks.md, eighth session).
   o.trust_region.crash_first_lp = !s.first_lp_slack_basis;
+  o.trust_region.backtrack_rejected_steps = !s.no_backtracking;
   return o;
 }
 

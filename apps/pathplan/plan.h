@@ -33,6 +33,10 @@ struct PlanSettings {
   /// TR: first LP from CLP's slack basis instead of the start point's
   /// active set (TrustRegionOptions::crash_first_lp, on by default).
   bool first_lp_slack_basis = false;
+  /// TR: shrink the radius and solve a new LP after every rejected step,
+  /// without first trying 1/2 and 1/4 of the LP step
+  /// (TrustRegionOptions::backtrack_rejected_steps, on by default).
+  bool no_backtracking = false;
   int max_iterations = 500;          ///< Iteration limit.
   double time_limit = 60.0;          ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.

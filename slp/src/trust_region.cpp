@@ -374,6 +374,34 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       }
       if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
     }
+    // Backtracking (TrustRegionOptions::backtrack_rejected_steps; Nocedal
+    // & Yuan 1998 combine trust regions and line searches so): the
+    // linearised penalty model is convex, so along the LP step d its
+    // reduction at alpha d is at least alpha pred, and d is a descent
+    // direction of the exact penalty. A fraction whose actual reduction is
+    // at least shrink_ratio * alpha pred is taken instead of solving a new
+    // LP in a smaller box (at 1e5 segments ~0.3 s each). A rejected trial
+    // here is still the LP point: the correction replaces it only when
+    // accepted.
+    bool backtracked = false;
+    if (t.backtrack_rejected_steps && ratio < t.accept_ratio && !second_order) {
+      const std::vector<double>& lp_point = trial.x;
+      for (double alpha = 0.5; alpha >= 0.25; alpha *= 0.5) {
+        EvaluatedPoint shorter;
+        shorter.x.resize(static_cast<std::size_t>(n));
+        for (int j = 0; j < n; ++j) shorter.x[j] = x.x[j] + alpha * (lp_point[j] - x.x[j]);
+        if (!model.EvaluateValues(shorter)) continue;
+        const double ra = (phi - merit(shorter)) / (alpha * pred);
+        if (ra >= t.shrink_ratio) {
+          trial = std::move(shorter);
+          ratio = ra;
+          step = InfNormDiff(trial.x, x.x);
+          backtracked = true;
+          rec.note = "backtracked";
+          break;
+        }
+      }
+    }
     accepted = ratio >= t.accept_ratio;
     rec.ratio = std::isfinite(ratio) ? ratio : -1e300;
     rec.accepted = accepted;
@@ -383,7 +411,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       small_step = SmallStepInEveryComponent(x.x, trial.x, o.termination.step_tolerance);
       if (t.adaptive_scaling) AdaptScales(x.x, trial.x, radius, scale, last_step);
       if (!small_step) scales_reset_since_step = false;
-      if (ratio >= t.grow_ratio && step >= 0.5 * radius)
+      if (backtracked)  // the full step was too long: the box shrinks to the taken one
+        radius = std::max(step, t.min_radius);
+      else if (ratio >= t.grow_ratio && step >= 0.5 * radius)
         radius = std::min(radius * t.grow_factor, t.max_radius);
       else if (ratio < t.shrink_ratio)
         radius = std::max(radius * t.shrink_factor, t.min_radius);

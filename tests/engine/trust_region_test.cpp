@@ -82,6 +82,34 @@ TEST(TrustRegion, FirstLpFromTheStartsActiveSet) {
   EXPECT_EQ(b.objective, a.objective);
 }
 
+// backtrack_rejected_steps: from (0.2, 0.3) the first steps overshoot the
+// disk; half or a quarter of the LP step is taken instead of a new LP in a
+// smaller box. Same optimum, fewer LPs (18 against 24 when measured).
+TEST(TrustRegion, BacktrackingTakesPartOfARejectedStep) {
+  SmallProblem p = testing::Disk({0.2, 0.3});
+  SolverOptions off = Tr();
+  off.trust_region.backtrack_rejected_steps = false;
+  const SolveResult a = Solve(p, off);
+  const SolveResult b = Solve(p, Tr());  // on by default
+  ASSERT_EQ(a.status, SolveStatus::kConverged) << a.FullReport();
+  ASSERT_EQ(b.status, SolveStatus::kConverged) << b.FullReport();
+  EXPECT_NEAR(b.objective, -std::sqrt(2.0), 1e-7);
+  EXPECT_TRUE(b.feasible);
+  int backtracked = 0;
+  for (const IterationRecord& rec : b.history) {
+    if (rec.note.find("backtracked") == std::string::npos) continue;
+    ++backtracked;
+    EXPECT_TRUE(rec.accepted);
+    EXPECT_GT(rec.step_norm, 0.0);
+    // At most half of the box the rejected LP step was taken in.
+    EXPECT_LE(rec.step_norm, 0.5 * rec.max_step_bound + 1e-12);
+  }
+  EXPECT_GT(backtracked, 0);
+  for (const IterationRecord& rec : a.history)
+    EXPECT_EQ(rec.note.find("backtracked"), std::string::npos);
+  EXPECT_LT(b.lp_solves, a.lp_solves);
+}
+
 TEST(TrustRegion, InfeasibleProblemIsReportedNotLooped) {
   // x^2 + y^2 <= 1 and x + y >= 3 (linear): no feasible point.
   SmallProblem p = testing::Disk({0.0, 0.0});

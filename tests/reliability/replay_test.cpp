@@ -27,13 +27,16 @@ pathplan::PlanOutcome PlanSavedCase(const std::string& name,
 
 // The course these cases were recorded on: the first LP from CLP's slack
 // basis (`pathplan solve --first-lp-slack-basis`; before the eighth session
-// the only start). From the start point's active set the trust region takes
-// another course on each of them, and the situation a test is about (a
-// stall, a restart, a polish refused) no longer arises, so these tests keep
-// the slack start to keep exercising it.
+// the only start) and no backtracking after a rejected step
+// (`--no-backtracking`; before the ninth session). From the start point's
+// active set, or with backtracking, the trust region takes another course
+// on each of them, and the situation a test is about (a stall, a restart, a
+// polish refused) no longer arises, so these tests keep that course to keep
+// exercising it.
 pathplan::PlanSettings RecordedCourse() {
   pathplan::PlanSettings s;
   s.first_lp_slack_basis = true;
+  s.no_backtracking = true;
   return s;
 }
 
@@ -284,6 +287,31 @@ TEST(FirstLp, ActiveSetStartCutsTheColdLpAndKeepsTheOptimum) {
   const int cold_active = b.result.history[1].lp_iterations;
   EXPECT_GT(cold_slack, 0);
   EXPECT_LT(2 * cold_active, cold_slack) << cold_active << " against " << cold_slack;
+  EXPECT_NEAR(b.total_time, a.total_time, 1e-7 * a.total_time);
+  EXPECT_LE(b.relative_violation, 1e-9);
+}
+
+// TrustRegionOptions::backtrack_rejected_steps (the engine's default; off
+// with --no-backtracking): a rejected LP step is shortened to 1/2 or 1/4
+// before a new LP is solved. On this 1500-segment random path the trust
+// region needs 71 LPs instead of 119 (measured), and both courses end at
+// the same optimum.
+TEST(Backtracking, FewerLpsToTheSameOptimumOnALongPath) {
+  const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, 1);
+  pathplan::PlanSettings on;
+  on.max_iterations = 3000;
+  pathplan::PlanSettings off = on;
+  off.no_backtracking = true;
+  const pathplan::PlanOutcome a = pathplan::Plan(spec, off);
+  const pathplan::PlanOutcome b = pathplan::Plan(spec, on);
+  ASSERT_EQ(a.result.status, slp::SolveStatus::kConverged) << a.result.message;
+  ASSERT_EQ(b.result.status, slp::SolveStatus::kConverged) << b.result.message;
+  int backtracked = 0;
+  for (const slp::IterationRecord& rec : b.result.history)
+    backtracked += rec.note.find("backtracked") != std::string::npos ? 1 : 0;
+  EXPECT_GT(backtracked, 0);
+  EXPECT_LT(4 * b.result.lp_solves, 3 * a.result.lp_solves)
+      << b.result.lp_solves << " against " << a.result.lp_solves;
   EXPECT_NEAR(b.total_time, a.total_time, 1e-7 * a.total_time);
   EXPECT_LE(b.relative_violation, 1e-9);
 }

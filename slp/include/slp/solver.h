@@ -207,6 +207,13 @@ struct TrustRegionOptions {
   /// Not when that point is the start itself (the run would replay), nor
   /// when it already passes the KKT test (it is returned, converged).
   bool restart_from_best = true;
+  /// When the LP step (and its second-order correction) is rejected, try
+  /// 1/2 and then 1/4 of the LP step before shrinking the radius and
+  /// solving another LP: the first fraction whose actual reduction of the
+  /// penalty is at least shrink_ratio * fraction * predicted reduction is
+  /// accepted, and the radius becomes that step's length. Off by default;
+  /// the path planner turns it on (docs/benchmarks.md, ninth session).
+  bool backtrack_rejected_steps = true;
 };
 
 struct FeasibilityTolerance {
