@@ -10,8 +10,10 @@
 #include <iostream>
 
 #include "bench.h"
+#include "heap.h"
 
 int main(int argc, char** argv) {
+  pathplan::TuneHeapForRepeatedSolves();
   CLI::App app{"pathplan-bench: long random paths, SLP vs Ipopt"};
   std::vector<int> segments = {100, 1000, 10000, 100000};
   std::vector<std::uint64_t> seeds = {1};

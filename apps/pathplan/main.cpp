@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "heap.h"
 
 namespace {
 
@@ -39,6 +40,7 @@ void ReleaseReserveAndThrow() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pathplan::TuneHeapForRepeatedSolves();
   g_memory_reserve = new char[64u << 20];
   std::set_new_handler(ReleaseReserveAndThrow);
   CLI::App app{"pathplan: minimum-time Cartesian path planning on the SLP engine"};

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "heap.h"
 #include "paper.h"
 
 namespace {
@@ -27,6 +28,7 @@ void AddSource(CLI::App* app, study::StudySource& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pathplan::TuneHeapForRepeatedSolves();
   CLI::App app{"slp-study: convergence studies of MAP, DAPA and trust-region SLP"};
   app.require_subcommand(1);
 

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "checks.h"
+#include "heap.h"
 #include "plan.h"
 #include "random_paths.h"
 #include "slp/path/path_io.h"
@@ -132,6 +133,7 @@ void Print(std::ostream& out, const std::string& name, const Stats& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pathplan::TuneHeapForRepeatedSolves();
   CLI::App app{"Randomized validation of pathplan's algorithms"};
   long count = 1000;
   std::uint64_t seed = 1;
