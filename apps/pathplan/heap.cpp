@@ -10,7 +10,9 @@ namespace pathplan {
 
 void TuneHeapForRepeatedSolves() {
 #if defined(__GLIBC__)
-  (void)mallopt(M_TOP_PAD, 16 << 20);
+  // 32 MB is the largest mmap threshold glibc accepts on 64-bit systems.
+  (void)mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  (void)mallopt(M_TRIM_THRESHOLD, 64 << 20);
 #endif
 }
 
