@@ -328,6 +328,13 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
 
     bool accepted = false;
     double ratio = -kInfinity;
+    // Replaces the LP point as the trial (its length becomes the step).
+    const auto take = [&](EvaluatedPoint&& p, double r, const char* note) {
+      trial = std::move(p);
+      ratio = r;
+      step = InfNormDiff(trial.x, x.x);
+      rec.note = note;
+    };
     // Second-order (EQP) step first (eqp_step.h); the LP step as before if
     // there is none or the ratio test rejects it.
     EqpStep eqp;
@@ -339,11 +346,8 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       second.x = std::move(eqp.x);
       const double r2 = model.EvaluateValues(second) ? (phi - merit(second)) / eqp.predicted : -kInfinity;
       if (r2 >= t.accept_ratio) {
-        trial = std::move(second);
-        ratio = r2;
-        step = InfNormDiff(trial.x, x.x);
+        take(std::move(second), r2, "second-order step");
         second_order = true;
-        rec.note = "second-order step";
       }
     }
     if (!second_order && model.EvaluateValues(trial)) ratio = (phi - merit(trial)) / pred;
@@ -393,11 +397,8 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         if (!model.EvaluateValues(shorter)) continue;
         const double ra = (phi - merit(shorter)) / (alpha * pred);
         if (ra >= t.shrink_ratio) {
-          trial = std::move(shorter);
-          ratio = ra;
-          step = InfNormDiff(trial.x, x.x);
+          take(std::move(shorter), ra, "backtracked");
           backtracked = true;
-          rec.note = "backtracked";
           break;
         }
       }
