@@ -211,8 +211,10 @@ struct TrustRegionOptions {
   /// 1/2 and then 1/4 of the LP step before shrinking the radius and
   /// solving another LP: the first fraction whose actual reduction of the
   /// penalty is at least shrink_ratio * fraction * predicted reduction is
-  /// accepted, and the radius becomes that step's length. Off by default;
-  /// the path planner turns it on (docs/benchmarks.md, ninth session).
+  /// accepted, and the radius becomes that step's length. On by default
+  /// (off: `pathplan solve --no-backtracking`, `slp ... tr_backtrack=0`):
+  /// fewer iterations on every AMPL model it changes and 8-11 % less time
+  /// at 1e5 segments (docs/algorithms.md, ninth session).
   bool backtrack_rejected_steps = true;
 };
 
