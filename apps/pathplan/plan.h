@@ -37,6 +37,10 @@ struct PlanSettings {
   /// without first trying 1/2 and 1/4 of the LP step
   /// (TrustRegionOptions::backtrack_rejected_steps, on by default).
   bool no_backtracking = false;
+  /// TR: the early Newton polish takes its active set from the slacks alone,
+  /// not also from the last LP's active rows
+  /// (TrustRegionOptions::polish_lp_active_rows, on by default).
+  bool no_lp_active_polish = false;
   int max_iterations = 500;          ///< Iteration limit.
   double time_limit = 60.0;          ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.

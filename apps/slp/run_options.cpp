@@ -151,6 +151,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.backtrack_rejected_steps = ParseBool(k, v);
        }},
+      {{"tr_polish_lp_rows"},
+       "trust region: the early polish also holds the LP's active rows, 0/1 (default 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.polish_lp_active_rows = ParseBool(k, v);
+       }},
       {{"tr_slow_step_correction"},
        "trust region: second-order correction of slow accepted steps, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

@@ -2,8 +2,10 @@
 //
 // Outline:
 //  1. Active set at the start point x0: rows within active_tolerance of a
-//     finite bound (A; the row's target is that bound), columns at a bound
-//     (fixed there; every other column is free, F).
+//     finite bound, and the rows the caller's LP held active
+//     (PolishOptions::lp_active_rows) on their nearer finite bound (A; the
+//     row's target is that bound); columns at a bound (fixed there; every
+//     other column is free, F).
 //  2. Newton's method on  (grad f - J_A^T y)_F = 0,  g_A(x) = t_A  in the
 //     unknowns (x_F, y_A). Each step solves the square, possibly
 //     rank-deficient system
@@ -418,16 +420,25 @@ class Polisher {
 
 /// The active set at x0 (see the file comment).
 ActiveSet FindActiveSet(const NlpModel& model, const EvaluatedPoint& x0, double tol,
-                        bool restore_violated) {
+                        bool restore_violated, const std::vector<int>& lp_active) {
   const int n = model.n(), m = model.m();
   const std::vector<double>& xl = model.x_lower();
   const std::vector<double>& xu = model.x_upper();
   const std::vector<double>& gl = model.g_lower();
   const std::vector<double>& gu = model.g_upper();
   ActiveSet as;
+  std::vector<char> lp_says_active(static_cast<std::size_t>(m), 0);
+  for (int i : lp_active)
+    if (i >= 0 && i < m) lp_says_active[static_cast<std::size_t>(i)] = 1;
   for (int i = 0; i < m; ++i) {
     const double v = x0.g[i];
-    const bool lo = Near(v, gl[i], tol), up = Near(v, gu[i], tol);
+    bool lo = Near(v, gl[i], tol), up = Near(v, gu[i], tol);
+    if (!lo && !up && lp_says_active[static_cast<std::size_t>(i)]) {
+      const double to_lo = std::isfinite(gl[i]) ? std::abs(v - gl[i]) : kInfinity;
+      const double to_up = std::isfinite(gu[i]) ? std::abs(v - gu[i]) : kInfinity;
+      if (to_lo <= to_up && std::isfinite(to_lo)) lo = true;
+      else if (std::isfinite(to_up)) up = true;
+    }
     if (!lo && !up) continue;
     int sign;
     double bound;
@@ -554,7 +565,7 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
   for (double& v : y0)
     if (!std::isfinite(v)) v = 0.0;
 
-  ActiveSet as = FindActiveSet(model, x, tol, options.restore_violated_rows);
+  ActiveSet as = FindActiveSet(model, x, tol, options.restore_violated_rows, options.lp_active_rows);
   const double f_limit = std::isfinite(options.objective_limit)
                              ? options.objective_limit
                              : x.f + 1e-12 * (1.0 + std::abs(x.f));

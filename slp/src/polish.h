@@ -29,6 +29,7 @@
 #pragma once
 
 #include <limits>
+#include <vector>
 
 #include "kkt.h"
 #include "nlp_model.h"
@@ -52,6 +53,14 @@ struct PolishOptions {
   /// instead of f(x) (plus rounding): from an infeasible x, feasibility may
   /// cost objective; the caller passes its best feasible objective.
   double objective_limit = std::numeric_limits<double>::infinity();
+  /// Rows the caller's last LP held on a bound with a nonzero multiplier
+  /// (its estimate of the active set at the solution). They join the active
+  /// set even when their slack at x exceeds active_tolerance: an iterate of
+  /// a long path is still settling at a few corners, whose determining rows
+  /// are off their bounds by 1e-6..1e-4, and without them the Newton system
+  /// has free columns that no active row holds (the step leaves through a
+  /// bound and the polish fails). Empty: the slack rule alone.
+  std::vector<int> lp_active_rows;
 };
 
 /// x must be feasible (unless options.restore_violated_rows), with values

@@ -99,6 +99,22 @@ bool SmallStepInEveryComponent(const std::vector<double>& from, const std::vecto
   return true;
 }
 
+// The rows the last LP solve held on a bound with a nonzero multiplier: its
+// estimate of the active set, handed to the early polish. On 1e3-1e4-
+// segment paths the polish, whose slack rule missed corners still settling
+// (rows 1e-6..1e-4 off their bound), then succeeded 4-36 iterations sooner
+// (docs/algorithms.md, "The LP's active rows in the polish").
+std::vector<int> LpActiveRows(std::span<const double> duals) {
+  double largest = 0.0;
+  for (double y : duals)
+    if (std::isfinite(y)) largest = std::max(largest, std::abs(y));
+  std::vector<int> rows;
+  if (largest == 0.0) return rows;
+  for (std::size_t i = 0; i < duals.size(); ++i)
+    if (std::abs(duals[i]) > 1e-12 * largest) rows.push_back(static_cast<int>(i));
+  return rows;
+}
+
 // The elastic LP is feasible whenever x_k meets the linear rows, so a
 // failure is numerical (CLP on a badly scaled basis): solve once more from
 // a slack basis with primal simplex before giving up.
@@ -462,11 +478,12 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
           f_before - x.f <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
           --polish_wait <= 0 && time_for(polish_seconds)) {
         const double polish_start = ctx.Elapsed();
+        PolishOptions po;
+        if (t.polish_lp_active_rows) po.lp_active_rows = LpActiveRows(lp.row_duals());
         lp.ReleaseWorkspace();
         const bool x_feasible = model.IsFeasible(x);
         const KktEstimate current = ComputeKkt(model, x, {}, {}, 1e-6);
         KktEstimate polished;
-        PolishOptions po;
         if (!x_feasible) {
           // The iterate may creep with a row violated by a constant second-
           // order amount (seen: 4e-8 for 300 iterations on a 1e4-segment

@@ -402,6 +402,39 @@ PolishProblem DiscProblem(double y_upper) {
   return prob;
 }
 
+// min x + y  s.t.  x y >= 1 from (1.5, (1 + 1e-4) / 1.5): the row's slack
+// (5e-5 relative) is beyond the active tolerance, so by the slack rule no
+// row is active, nothing holds x and y, and the polish fails. The caller's
+// LP held the row active (PolishOptions::lp_active_rows): with that hint
+// Newton runs on {x y = 1} and ends at (1, 1). Hints that name no row are
+// ignored.
+TEST(Polish, RowTheLpHeldActiveJoinsTheActiveSet) {
+  PolishProblem prob = HyperbolaProblem();
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  const EvaluatedPoint start = At(model, {1.5, (1.0 + 1e-4) / 1.5});
+  ASSERT_TRUE(model.IsFeasible(start));
+  ASSERT_GT(start.g[0] - 1.0, 2.0 * kActive * 2.0);  // outside the slack rule
+  const KktEstimate before = Certificate(model, start);
+  KktEstimate after;
+  EvaluatedPoint plain = start;
+  EXPECT_FALSE(PolishKkt(model, plain, before, PolishOptions{}, &after));
+  PolishOptions no_row;
+  no_row.lp_active_rows = {-1, 1, 7};
+  EXPECT_FALSE(PolishKkt(model, plain, before, no_row, &after));
+  EXPECT_EQ(plain.x, start.x);
+  PolishOptions hinted;
+  hinted.lp_active_rows = {0};
+  EvaluatedPoint x = start;
+  ASSERT_TRUE(PolishKkt(model, x, before, hinted, &after));
+  EXPECT_NEAR(x.x[0], 1.0, 1e-12);
+  EXPECT_NEAR(x.x[1], 1.0, 1e-12);
+  EXPECT_LT(x.f, start.f);
+  EXPECT_TRUE(model.IsFeasible(x));
+  EXPECT_LT(after.residuals.stationarity, 1e-12);
+  EXPECT_NEAR(after.y[0], 1.0, 1e-10);
+}
+
 // min -x - y  s.t.  x^2 + y^2 <= 1, y <= 0.5 (linear). From (0.99, 0.141)
 // on the circle the Newton step on {circle} heads for (0.707, 0.707) and
 // crosses y <= 0.5: the polish adds that row to the active set and runs

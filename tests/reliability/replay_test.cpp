@@ -27,9 +27,11 @@ pathplan::PlanOutcome PlanSavedCase(const std::string& name,
 
 // The course these cases were recorded on: the first LP from CLP's slack
 // basis (`pathplan solve --first-lp-slack-basis`; before the eighth session
-// the only start) and no backtracking after a rejected step
-// (`--no-backtracking`; before the ninth session). From the start point's
-// active set, or with backtracking, the trust region takes another course
+// the only start), no backtracking after a rejected step
+// (`--no-backtracking`; before the ninth session) and an early polish whose
+// active set comes from the slacks alone (`--no-lp-active-polish`; before
+// the tenth session). From the start point's active set, with backtracking
+// or with the LP's rows in the polish, the trust region takes another course
 // on each of them, and the situation a test is about (a stall, a restart, a
 // polish refused) no longer arises, so these tests keep that course to keep
 // exercising it.
@@ -37,6 +39,7 @@ pathplan::PlanSettings RecordedCourse() {
   pathplan::PlanSettings s;
   s.first_lp_slack_basis = true;
   s.no_backtracking = true;
+  s.no_lp_active_polish = true;
   return s;
 }
 
@@ -300,6 +303,8 @@ TEST(Backtracking, FewerLpsToTheSameOptimumOnALongPath) {
   const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, 1);
   pathplan::PlanSettings on;
   on.max_iterations = 3000;
+  on.no_lp_active_polish = true;  // the course this was measured on (the
+                                  // LP-active polish ends both runs sooner)
   pathplan::PlanSettings off = on;
   off.no_backtracking = true;
   const pathplan::PlanOutcome a = pathplan::Plan(spec, off);
@@ -314,6 +319,33 @@ TEST(Backtracking, FewerLpsToTheSameOptimumOnALongPath) {
       << b.result.lp_solves << " against " << a.result.lp_solves;
   EXPECT_NEAR(b.total_time, a.total_time, 1e-7 * a.total_time);
   EXPECT_LE(b.relative_violation, 1e-9);
+}
+
+// TrustRegionOptions::polish_lp_active_rows (the engine's default; off
+// with --no-lp-active-polish): the early Newton polish also holds the rows
+// the last LP held active. On the 1500-segment paths of seeds 1-4 the
+// polish with the slack rule alone failed until iteration 20 / 32 / 50 /
+// 52; with the LP's rows it ends the runs at 20 / 17 / 18 / 52 (measured;
+// seeds 5-8: 52 / 33 / 53 / 30 against 18 / 24 / 32 / 30), at the same ET.
+TEST(LpActivePolish, FewerIterationsToTheSameOptimumOnLongPaths) {
+  int with = 0, without = 0;
+  for (int seed = 1; seed <= 4; ++seed) {
+    const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, seed);
+    pathplan::PlanSettings on;
+    on.max_iterations = 3000;
+    pathplan::PlanSettings off = on;
+    off.no_lp_active_polish = true;
+    const pathplan::PlanOutcome a = pathplan::Plan(spec, off);
+    const pathplan::PlanOutcome b = pathplan::Plan(spec, on);
+    ASSERT_EQ(a.result.status, slp::SolveStatus::kConverged) << a.result.message;
+    ASSERT_EQ(b.result.status, slp::SolveStatus::kConverged) << b.result.message;
+    EXPECT_LE(b.result.iterations, a.result.iterations) << "seed " << seed;
+    EXPECT_NEAR(b.total_time, a.total_time, 1e-7 * a.total_time) << "seed " << seed;
+    EXPECT_LE(b.relative_violation, 1e-9);
+    with += b.result.iterations;
+    without += a.result.iterations;
+  }
+  EXPECT_LT(4 * with, 3 * without) << with << " against " << without;
 }
 
 }  // namespace
