@@ -71,6 +71,7 @@ PlanSettings SettingsFrom(const SolveArgs& a) {
   s.first_lp_slack_basis = a.first_lp_slack_basis;
   s.no_backtracking = a.no_backtracking;
   s.no_lp_active_polish = a.no_lp_active_polish;
+  s.no_stall_polish = a.no_stall_polish;
   if (a.max_iterations < 1) throw std::invalid_argument("--max-iterations must be >= 1");
   s.max_iterations = a.max_iterations;
   if (!(a.time_limit > 0.0)) throw std::invalid_argument("--time-limit must be positive");

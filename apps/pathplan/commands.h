@@ -25,6 +25,7 @@ struct SolveArgs {
   bool first_lp_slack_basis = false;  ///< --first-lp-slack-basis
   bool no_backtracking = false;       ///< --no-backtracking
   bool no_lp_active_polish = false;   ///< --no-lp-active-polish
+  bool no_stall_polish = false;       ///< --no-stall-polish
   int max_iterations = 500;
   double time_limit = 60.0;
   std::vector<double> start;  ///< Empty or {T, TAU}: overrides the file's start.

@@ -73,6 +73,8 @@ int main(int argc, char** argv) {
               "Trust region: after a rejected step shrink the radius and solve a new LP, without trying 1/2 and 1/4 of the step");
   s->add_flag("--no-lp-active-polish", solve.no_lp_active_polish,
               "Trust region: the early Newton polish finds its active set from the slacks alone, not also from the LP's active rows");
+  s->add_flag("--no-stall-polish", solve.no_stall_polish,
+              "Trust region: no early Newton polish every 8 iterations once the ET stops moving");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
   s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(60.0);
   s->add_option("--start", solve.start, "Start from T,TAU for every segment and blend (may be infeasible)")

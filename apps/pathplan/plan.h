@@ -41,6 +41,9 @@ struct PlanSettings {
   /// not also from the last LP's active rows
   /// (TrustRegionOptions::polish_lp_active_rows, on by default).
   bool no_lp_active_polish = false;
+  /// TR: no early polish every 8 iterations once the ET stops moving
+  /// (TrustRegionOptions::polish_once_f_stops, on by default).
+  bool no_stall_polish = false;
   int max_iterations = 500;          ///< Iteration limit.
   double time_limit = 60.0;          ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.

@@ -156,6 +156,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.polish_lp_active_rows = ParseBool(k, v);
        }},
+      {{"tr_stall_polish"},
+       "trust region: early polish every 8 iterations once f stops moving, 0/1 (default 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.polish_once_f_stops = ParseBool(k, v);
+       }},
       {{"tr_slow_step_correction"},
        "trust region: second-order correction of slow accepted steps, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

@@ -200,6 +200,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       phase1 ? o.termination.max_iterations : o.termination.max_iterations - (ctx.next_iteration - 1);
   int lp_failures = 0;  // consecutive numerical LP failures
   int polish_wait = 0, polish_backoff = 1;  // early polish (see options)
+  int stall_polish_wait = 0;  // early polish once f stops moving
   int restore_wait = 0, restore_backoff = 1;  // restore_infeasible_iterates
   // Neither the polish nor the restoration watches the clock: start one only
   // if the time left exceeds what the last one of its kind took (at 1e5
@@ -474,9 +475,18 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       }
       bool kkt_point = false;
       KktEstimate certificate;  // of x, when kkt_point
+      // Once f no longer moves (an accepted step lowered it by at most
+      // 1e-10 relative), SLP has nothing left to gain but the certificate:
+      // the polish is then tried every 8 such iterations whatever the
+      // failure backoff says (at 3e4 segments the backoff of 16 had put the
+      // next attempt 25 iterations after the ET had settled to 1e-10).
+      const double decrease = f_before - x.f;
+      const bool stalled = t.polish_once_f_stops &&
+                           decrease <= 1e-10 * std::max(1.0, std::abs(x.f)) && --stall_polish_wait <= 0;
+      if (stalled) stall_polish_wait = 8;
       if (!phase1 && t.polish && t.early_polish &&
-          f_before - x.f <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
-          --polish_wait <= 0 && time_for(polish_seconds)) {
+          decrease <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
+          (--polish_wait <= 0 || stalled) && time_for(polish_seconds)) {
         const double polish_start = ctx.Elapsed();
         PolishOptions po;
         if (t.polish_lp_active_rows) po.lp_active_rows = LpActiveRows(lp.row_duals());

@@ -29,9 +29,11 @@ pathplan::PlanOutcome PlanSavedCase(const std::string& name,
 // basis (`pathplan solve --first-lp-slack-basis`; before the eighth session
 // the only start), no backtracking after a rejected step
 // (`--no-backtracking`; before the ninth session) and an early polish whose
-// active set comes from the slacks alone (`--no-lp-active-polish`; before
-// the tenth session). From the start point's active set, with backtracking
-// or with the LP's rows in the polish, the trust region takes another course
+// active set comes from the slacks alone and that waits out its backoff
+// even once the ET stops moving (`--no-lp-active-polish`,
+// `--no-stall-polish`; before the tenth session). From the start point's
+// active set, with backtracking or with either polish rule, the trust
+// region takes another course
 // on each of them, and the situation a test is about (a stall, a restart, a
 // polish refused) no longer arises, so these tests keep that course to keep
 // exercising it.
@@ -40,6 +42,7 @@ pathplan::PlanSettings RecordedCourse() {
   s.first_lp_slack_basis = true;
   s.no_backtracking = true;
   s.no_lp_active_polish = true;
+  s.no_stall_polish = true;
   return s;
 }
 
@@ -303,8 +306,10 @@ TEST(Backtracking, FewerLpsToTheSameOptimumOnALongPath) {
   const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, 1);
   pathplan::PlanSettings on;
   on.max_iterations = 3000;
-  on.no_lp_active_polish = true;  // the course this was measured on (the
-                                  // LP-active polish ends both runs sooner)
+  // The course this was measured on (both polish rules of the tenth
+  // session end both runs sooner).
+  on.no_lp_active_polish = true;
+  on.no_stall_polish = true;
   pathplan::PlanSettings off = on;
   off.no_backtracking = true;
   const pathplan::PlanOutcome a = pathplan::Plan(spec, off);
@@ -324,9 +329,9 @@ TEST(Backtracking, FewerLpsToTheSameOptimumOnALongPath) {
 // TrustRegionOptions::polish_lp_active_rows (the engine's default; off
 // with --no-lp-active-polish): the early Newton polish also holds the rows
 // the last LP held active. On the 1500-segment paths of seeds 1-4 the
-// polish with the slack rule alone failed until iteration 20 / 32 / 50 /
-// 52; with the LP's rows it ends the runs at 20 / 17 / 18 / 52 (measured;
-// seeds 5-8: 52 / 33 / 53 / 30 against 18 / 24 / 32 / 30), at the same ET.
+// polish with the slack rule alone failed until iteration 20 / 32 / 42 /
+// 50; with the LP's rows it ends the runs at 20 / 17 / 18 / 50 (measured;
+// seeds 5-8: 37 / 33 / 39 / 30 against 18 / 24 / 32 / 30), at the same ET.
 TEST(LpActivePolish, FewerIterationsToTheSameOptimumOnLongPaths) {
   int with = 0, without = 0;
   for (int seed = 1; seed <= 4; ++seed) {
@@ -346,6 +351,34 @@ TEST(LpActivePolish, FewerIterationsToTheSameOptimumOnLongPaths) {
     without += a.result.iterations;
   }
   EXPECT_LT(4 * with, 3 * without) << with << " against " << without;
+}
+
+// Once f stops moving (an accepted step lowers it by at most 1e-10
+// relative) the early polish is tried every 8 such iterations, whatever its
+// failure backoff: SLP has nothing left to gain there but the certificate.
+// On these paths (slack rule alone, so that the polish fails early and
+// backs off) seed 3 used to creep on for 9 such iterations (50 in all);
+// now it has 1 (42 in all) and no path more than 2 (measured).
+TEST(EarlyPolish, IsTriedSoonOnceTheObjectiveStopsMoving) {
+  for (int seed = 1; seed <= 4; ++seed) {
+    const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, seed);
+    pathplan::PlanSettings s;
+    s.max_iterations = 3000;
+    s.no_lp_active_polish = true;
+    const pathplan::PlanOutcome out = pathplan::Plan(spec, s);
+    ASSERT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
+    s.no_stall_polish = true;
+    const pathplan::PlanOutcome old = pathplan::Plan(spec, s);
+    EXPECT_NEAR(out.total_time, old.total_time, 1e-7 * old.total_time) << "seed " << seed;
+    EXPECT_LE(out.result.iterations, old.result.iterations) << "seed " << seed;
+    int still = 0;
+    double previous = out.result.history.front().objective;
+    for (const slp::IterationRecord& rec : out.result.history) {
+      if (rec.accepted && previous - rec.objective <= 1e-10 * std::abs(rec.objective)) ++still;
+      previous = rec.objective;
+    }
+    EXPECT_LE(still, 4) << "seed " << seed;
+  }
 }
 
 }  // namespace

@@ -152,8 +152,15 @@ struct TrustRegionOptions {
   /// ends the tail. A polished point is taken only under the polish's own
   /// conditions (feasible, f not worse, better KKT certificate); the solve
   /// stops there if its certificate meets termination.kkt_tolerance.
-  /// Failed attempts back off (wait 1, 2, 4, ... iterations).
+  /// Failed attempts back off (wait 1, 2, 4, ... iterations); see also
+  /// polish_once_f_stops.
   bool early_polish = true;
+  /// Once f stops moving (an accepted step lowered it by at most 1e-10
+  /// relative), try the early polish every 8 such iterations whatever its
+  /// failure backoff says: SLP has nothing left to gain there but the
+  /// certificate (3e4 segments: 48 -> 39 iterations; off: `pathplan solve
+  /// --no-stall-polish`, `slp ... tr_stall_polish=0`).
+  bool polish_once_f_stops = true;
   /// The early polish's active set also takes the rows the last LP held on
   /// a bound with a nonzero multiplier, not only the rows within 1e-6 of a
   /// bound: on a long path a few corners are still settling, their rows
