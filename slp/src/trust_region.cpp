@@ -100,10 +100,11 @@ bool SmallStepInEveryComponent(const std::vector<double>& from, const std::vecto
 }
 
 // The rows the last LP solve held on a bound with a nonzero multiplier: its
-// estimate of the active set, handed to the early polish. On 1e3-1e4-
-// segment paths the polish, whose slack rule missed corners still settling
-// (rows 1e-6..1e-4 off their bound), then succeeded 4-36 iterations sooner
-// (docs/algorithms.md, "The LP's active rows in the polish").
+// estimate of the active set, handed to the early polish. The polish's
+// slack rule missed corners still settling (rows 1e-6..1e-4 off their
+// bound); with these rows the runs on six 1e3-1e4-segment files ended 0-36
+// iterations sooner (docs/algorithms.md, "The LP's active rows in the
+// polish").
 std::vector<int> LpActiveRows(std::span<const double> duals) {
   double largest = 0.0;
   for (double y : duals)

@@ -166,9 +166,9 @@ struct TrustRegionOptions {
   /// bound: on a long path a few corners are still settling, their rows
   /// 1e-6..1e-4 off the bound, and without them the polish failed until
   /// the creep had closed that gap. On by default (off: `pathplan solve
-  /// --no-lp-active-polish`, `slp ... tr_polish_lp_rows=0`); 1e3-1e4
-  /// segments: 20-50 % fewer iterations to the same ET (docs/algorithms.md,
-  /// tenth session).
+  /// --no-lp-active-polish`, `slp ... tr_polish_lp_rows=0`); on six
+  /// 1e3-1e4-segment files 0-50 % fewer iterations to the same ET
+  /// (docs/algorithms.md, tenth session).
   bool polish_lp_active_rows = true;
   /// After an accepted infeasible iterate, try a Gauss-Newton projection
   /// onto the violated rows (the restoration of MAP/DAPA). A feasible result
