@@ -46,6 +46,21 @@ pathplan::PlanSettings RecordedCourse() {
   return s;
 }
 
+// Two courses of one path, the comparison a test is about: `spec` planned
+// with `before`, then with `after`. Both must converge, to the same ET (1e-7
+// relative), the second within the limits. Call through
+// ASSERT_NO_FATAL_FAILURE.
+void PlanTwoCourses(const slp::path::PathSpec& spec, const pathplan::PlanSettings& before,
+                    const pathplan::PlanSettings& after, pathplan::PlanOutcome* a,
+                    pathplan::PlanOutcome* b) {
+  *a = pathplan::Plan(spec, before);
+  *b = pathplan::Plan(spec, after);
+  ASSERT_EQ(a->result.status, slp::SolveStatus::kConverged) << a->result.message;
+  ASSERT_EQ(b->result.status, slp::SolveStatus::kConverged) << b->result.message;
+  EXPECT_NEAR(b->total_time, a->total_time, 1e-7 * a->total_time);
+  EXPECT_LE(b->relative_violation, 1e-9);
+}
+
 TEST(Replay, SavedCasesPassEveryCheck) {
   const fs::path dir = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases";
   int files = 0;
@@ -283,18 +298,14 @@ TEST(FirstLp, ActiveSetStartCutsTheColdLpAndKeepsTheOptimum) {
   active.max_iterations = 3000;
   pathplan::PlanSettings slack = active;
   slack.first_lp_slack_basis = true;
-  const pathplan::PlanOutcome a = pathplan::Plan(spec, slack);
-  const pathplan::PlanOutcome b = pathplan::Plan(spec, active);
-  ASSERT_EQ(a.result.status, slp::SolveStatus::kConverged) << a.result.message;
-  ASSERT_EQ(b.result.status, slp::SolveStatus::kConverged) << b.result.message;
+  pathplan::PlanOutcome a, b;
+  ASSERT_NO_FATAL_FAILURE(PlanTwoCourses(spec, slack, active, &a, &b));
   ASSERT_GE(a.result.history.size(), 2u);
   ASSERT_GE(b.result.history.size(), 2u);
   const int cold_slack = a.result.history[1].lp_iterations;
   const int cold_active = b.result.history[1].lp_iterations;
   EXPECT_GT(cold_slack, 0);
   EXPECT_LT(2 * cold_active, cold_slack) << cold_active << " against " << cold_slack;
-  EXPECT_NEAR(b.total_time, a.total_time, 1e-7 * a.total_time);
-  EXPECT_LE(b.relative_violation, 1e-9);
 }
 
 // TrustRegionOptions::backtrack_rejected_steps (the engine's default; off
@@ -312,18 +323,14 @@ TEST(Backtracking, FewerLpsToTheSameOptimumOnALongPath) {
   on.no_stall_polish = true;
   pathplan::PlanSettings off = on;
   off.no_backtracking = true;
-  const pathplan::PlanOutcome a = pathplan::Plan(spec, off);
-  const pathplan::PlanOutcome b = pathplan::Plan(spec, on);
-  ASSERT_EQ(a.result.status, slp::SolveStatus::kConverged) << a.result.message;
-  ASSERT_EQ(b.result.status, slp::SolveStatus::kConverged) << b.result.message;
+  pathplan::PlanOutcome a, b;
+  ASSERT_NO_FATAL_FAILURE(PlanTwoCourses(spec, off, on, &a, &b));
   int backtracked = 0;
   for (const slp::IterationRecord& rec : b.result.history)
     backtracked += rec.note.find("backtracked") != std::string::npos ? 1 : 0;
   EXPECT_GT(backtracked, 0);
   EXPECT_LT(4 * b.result.lp_solves, 3 * a.result.lp_solves)
       << b.result.lp_solves << " against " << a.result.lp_solves;
-  EXPECT_NEAR(b.total_time, a.total_time, 1e-7 * a.total_time);
-  EXPECT_LE(b.relative_violation, 1e-9);
 }
 
 // TrustRegionOptions::polish_lp_active_rows (the engine's default; off
@@ -340,13 +347,9 @@ TEST(LpActivePolish, FewerIterationsToTheSameOptimumOnLongPaths) {
     on.max_iterations = 3000;
     pathplan::PlanSettings off = on;
     off.no_lp_active_polish = true;
-    const pathplan::PlanOutcome a = pathplan::Plan(spec, off);
-    const pathplan::PlanOutcome b = pathplan::Plan(spec, on);
-    ASSERT_EQ(a.result.status, slp::SolveStatus::kConverged) << a.result.message;
-    ASSERT_EQ(b.result.status, slp::SolveStatus::kConverged) << b.result.message;
+    pathplan::PlanOutcome a, b;
+    ASSERT_NO_FATAL_FAILURE(PlanTwoCourses(spec, off, on, &a, &b)) << "seed " << seed;
     EXPECT_LE(b.result.iterations, a.result.iterations) << "seed " << seed;
-    EXPECT_NEAR(b.total_time, a.total_time, 1e-7 * a.total_time) << "seed " << seed;
-    EXPECT_LE(b.relative_violation, 1e-9);
     with += b.result.iterations;
     without += a.result.iterations;
   }
@@ -362,14 +365,13 @@ TEST(LpActivePolish, FewerIterationsToTheSameOptimumOnLongPaths) {
 TEST(EarlyPolish, IsTriedSoonOnceTheObjectiveStopsMoving) {
   for (int seed = 1; seed <= 4; ++seed) {
     const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, seed);
-    pathplan::PlanSettings s;
-    s.max_iterations = 3000;
-    s.no_lp_active_polish = true;
-    const pathplan::PlanOutcome out = pathplan::Plan(spec, s);
-    ASSERT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
-    s.no_stall_polish = true;
-    const pathplan::PlanOutcome old = pathplan::Plan(spec, s);
-    EXPECT_NEAR(out.total_time, old.total_time, 1e-7 * old.total_time) << "seed " << seed;
+    pathplan::PlanSettings rule;
+    rule.max_iterations = 3000;
+    rule.no_lp_active_polish = true;
+    pathplan::PlanSettings backoff_only = rule;
+    backoff_only.no_stall_polish = true;
+    pathplan::PlanOutcome old, out;
+    ASSERT_NO_FATAL_FAILURE(PlanTwoCourses(spec, backoff_only, rule, &old, &out)) << "seed " << seed;
     EXPECT_LE(out.result.iterations, old.result.iterations) << "seed " << seed;
     int still = 0;
     double previous = out.result.history.front().objective;
