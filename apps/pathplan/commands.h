@@ -27,7 +27,7 @@ struct SolveArgs {
   bool no_lp_active_polish = false;   ///< --no-lp-active-polish
   bool no_stall_polish = false;       ///< --no-stall-polish
   int max_iterations = 500;
-  double time_limit = 60.0;
+  double time_limit = kDefaultTimeLimit;
   std::vector<double> start;  ///< Empty or {T, TAU}: overrides the file's start.
   std::string output;
   bool quiet = false;

@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
   s->add_flag("--no-stall-polish", solve.no_stall_polish,
               "Trust region: no early Newton polish every 8 iterations once the ET stops moving");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
-  s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(60.0);
+  s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(pathplan::kDefaultTimeLimit);
   s->add_option("--start", solve.start, "Start from T,TAU for every segment and blend (may be infeasible)")
       ->expected(2)->delimiter(',');
   s->add_option("--output", solve.output, "Write the result as JSON");

@@ -16,6 +16,12 @@
 
 namespace pathplan {
 
+/// Wall-time limit of a plan unless one is given, s. Long enough for the
+/// issue's longest paths: a 1e5-segment path takes 70-120 s on the 2-core
+/// machine of docs/benchmarks.md, and the former 60 s stopped it before its
+/// certificate (status time_limit, ET 6.7e-7 above the optimum).
+inline constexpr double kDefaultTimeLimit = 600.0;
+
 /// How to plan. Fields left unset take the algorithm's best default.
 struct PlanSettings {
   slp::Algorithm algorithm = slp::Algorithm::kTrustRegion;
@@ -45,7 +51,7 @@ struct PlanSettings {
   /// (TrustRegionOptions::polish_once_f_stops, on by default).
   bool no_stall_polish = false;
   int max_iterations = 500;          ///< Iteration limit.
-  double time_limit = 60.0;          ///< Wall seconds.
+  double time_limit = kDefaultTimeLimit;  ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.
 };
 

@@ -101,6 +101,17 @@ TEST(Cli, MissingFileAndBadOptions) {
   EXPECT_NE(r.out.find("lambda"), std::string::npos) << r.out;
 }
 
+// A 1e5-segment path takes 70-120 s here; the default must not cut it off
+// (it was 60 s). The help shows the value the option takes when omitted.
+TEST(Cli, DefaultTimeLimitLeavesRoomForLongPaths) {
+  CliRun r = Exec("solve --help");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto at = r.out.find("--time-limit FLOAT=");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double limit = std::stod(r.out.substr(at + std::string("--time-limit FLOAT=").size()));
+  EXPECT_GE(limit, 600.0);
+}
+
 TEST(Cli, GenerateThenSolve) {
   const auto f = Tmp("generated.json");
   CliRun g = Exec("generate --segments 20 --seed 7 --output " + f.string());
