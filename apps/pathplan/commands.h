@@ -26,6 +26,7 @@ struct SolveArgs {
   bool no_backtracking = false;       ///< --no-backtracking
   bool no_lp_active_polish = false;   ///< --no-lp-active-polish
   bool no_stall_polish = false;       ///< --no-stall-polish
+  bool no_lp_polish_multipliers = false;  ///< --no-lp-polish-multipliers
   int max_iterations = 500;
   double time_limit = kDefaultTimeLimit;
   std::vector<double> start;  ///< Empty or {T, TAU}: overrides the file's start.

@@ -75,6 +75,8 @@ int main(int argc, char** argv) {
               "Trust region: the early Newton polish finds its active set from the slacks alone, not also from the LP's active rows");
   s->add_flag("--no-stall-polish", solve.no_stall_polish,
               "Trust region: no early Newton polish every 8 iterations once the ET stops moving");
+  s->add_flag("--no-lp-polish-multipliers", solve.no_lp_polish_multipliers,
+              "Trust region: the early Newton polish starts from least-squares multipliers, not the LP's row duals");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
   s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(pathplan::kDefaultTimeLimit);
   s->add_option("--start", solve.start, "Start from T,TAU for every segment and blend (may be infeasible)")

@@ -50,6 +50,10 @@ struct PlanSettings {
   /// TR: no early polish every 8 iterations once the ET stops moving
   /// (TrustRegionOptions::polish_once_f_stops, on by default).
   bool no_stall_polish = false;
+  /// TR: the early polish starts from the least-squares multipliers, not
+  /// the last LP's row duals
+  /// (TrustRegionOptions::polish_lp_multipliers, on by default).
+  bool no_lp_polish_multipliers = false;
   int max_iterations = 500;          ///< Iteration limit.
   double time_limit = kDefaultTimeLimit;  ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.

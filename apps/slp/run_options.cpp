@@ -161,6 +161,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.polish_once_f_stops = ParseBool(k, v);
        }},
+      {{"tr_polish_lp_y"},
+       "trust region: the early polish starts from the LP's row duals, 0/1 (default 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.polish_lp_multipliers = ParseBool(k, v);
+       }},
       {{"tr_slow_step_correction"},
        "trust region: second-order correction of slow accepted steps, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

@@ -490,10 +490,16 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
           (--polish_wait <= 0 || stalled) && time_for(polish_seconds)) {
         const double polish_start = ctx.Elapsed();
         PolishOptions po;
-        if (t.polish_lp_active_rows) po.lp_active_rows = LpActiveRows(lp.row_duals());
-        lp.ReleaseWorkspace();
+        const std::vector<int> lp_rows = LpActiveRows(lp.row_duals());
+        if (t.polish_lp_active_rows) po.lp_active_rows = lp_rows;
+        const std::span<const double> lp_y = lp.row_duals();
         const bool x_feasible = model.IsFeasible(x);
         const KktEstimate current = ComputeKkt(model, x, {}, {}, 1e-6);
+        // The polish's baseline (its residuals) and start multipliers (y).
+        KktEstimate start = current;
+        if (t.polish_lp_multipliers && start.y.size() == lp_y.size())
+          for (int i : lp_rows) start.y[i] = lp_y[i];
+        lp.ReleaseWorkspace();
         KktEstimate polished;
         if (!x_feasible) {
           // The iterate may creep with a row violated by a constant second-
@@ -506,7 +512,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         if (x_feasible && kkt_good(current)) {
           kkt_point = true;
           certificate = current;
-        } else if (PolishKkt(model, p, current, po, &polished) &&
+        } else if (PolishKkt(model, p, start, po, &polished) &&
                    (kkt_good(polished) || merit(p) < merit(x))) {
           x = std::move(p);
           ctx.OfferBest(x);

@@ -43,6 +43,7 @@ pathplan::PlanSettings RecordedCourse() {
   s.no_backtracking = true;
   s.no_lp_active_polish = true;
   s.no_stall_polish = true;
+  s.no_lp_polish_multipliers = true;
   return s;
 }
 
@@ -354,6 +355,31 @@ TEST(LpActivePolish, FewerIterationsToTheSameOptimumOnLongPaths) {
     without += a.result.iterations;
   }
   EXPECT_LT(4 * with, 3 * without) << with << " against " << without;
+}
+
+// TrustRegionOptions::polish_lp_multipliers (the engine's default; off
+// with --no-lp-polish-multipliers): the early polish starts its Newton run
+// from the last LP's row duals. From the least-squares multipliers the rows
+// of corners still settling (off their bound by more than 1e-6) start at 0,
+// the first Newton step lacks their curvature and leaves through a column
+// bound, and the polish fails until the creep has closed the gap. On the
+// 1500-segment paths of seeds 1-4: 20 / 17 / 18 / 50 -> 18 / 17 / 18 / 36
+// iterations (seeds 5-8: 18 / 24 / 32 / 30 -> 16 / 24 / 16 / 26; measured).
+TEST(LpPolishMultipliers, FewerIterationsToTheSameOptimumOnLongPaths) {
+  int with = 0, without = 0;
+  for (int seed = 1; seed <= 4; ++seed) {
+    const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, seed);
+    pathplan::PlanSettings on;
+    on.max_iterations = 3000;
+    pathplan::PlanSettings off = on;
+    off.no_lp_polish_multipliers = true;
+    pathplan::PlanOutcome a, b;
+    ASSERT_NO_FATAL_FAILURE(PlanTwoCourses(spec, off, on, &a, &b)) << "seed " << seed;
+    EXPECT_LE(b.result.iterations, a.result.iterations) << "seed " << seed;
+    with += b.result.iterations;
+    without += a.result.iterations;
+  }
+  EXPECT_LT(10 * with, 9 * without) << with << " against " << without;
 }
 
 // Once f stops moving (an accepted step lowers it by at most 1e-10

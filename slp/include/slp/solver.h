@@ -170,6 +170,16 @@ struct TrustRegionOptions {
   /// 1e3-1e4-segment files 0-50 % fewer iterations to the same ET
   /// (docs/algorithms.md, tenth session).
   bool polish_lp_active_rows = true;
+  /// The early polish's Newton run starts from the last LP's row duals on
+  /// the rows where they are nonzero, not from the least-squares multipliers
+  /// of the rows within 1e-6 of a bound: those give the rows of corners
+  /// still settling a multiplier of 0, so the first Newton step's Hessian
+  /// lacks their curvature and the step runs straight out of a curved
+  /// valley, through a column bound. On by default (off: `pathplan solve
+  /// --no-lp-polish-multipliers`, `slp ... tr_polish_lp_y=0`); 1e4
+  /// segments, seeds 1-3: 37 / 51 / 19 -> 21 / 20 / 17 iterations to the
+  /// same ET (docs/algorithms.md, eleventh session).
+  bool polish_lp_multipliers = true;
   /// After an accepted infeasible iterate, try a Gauss-Newton projection
   /// onto the violated rows (the restoration of MAP/DAPA). A feasible result
   /// is offered as the best point so far and, if it lowers the penalty
