@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "checks.h"
@@ -60,6 +61,33 @@ void PlanTwoCourses(const slp::path::PathSpec& spec, const pathplan::PlanSetting
   ASSERT_EQ(b->result.status, slp::SolveStatus::kConverged) << b->result.message;
   EXPECT_NEAR(b->total_time, a->total_time, 1e-7 * a->total_time);
   EXPECT_LE(b->relative_violation, 1e-9);
+}
+
+// Iterations in sum over the paths of CompareOnLongPaths.
+struct IterationSums {
+  int with = 0;     // the defaults
+  int without = 0;  // the defaults with one mechanism turned off
+};
+
+// The 1500-segment paths of seeds 1-4, each planned with one mechanism
+// turned off (`turn_off` applied to the defaults) and with the defaults
+// (3000 iterations allowed): both courses as PlanTwoCourses checks them,
+// and the defaults never taking more iterations. Call through
+// ASSERT_NO_FATAL_FAILURE.
+void CompareOnLongPaths(const std::function<void(pathplan::PlanSettings&)>& turn_off,
+                        IterationSums* sums) {
+  for (int seed = 1; seed <= 4; ++seed) {
+    const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, seed);
+    pathplan::PlanSettings on;
+    on.max_iterations = 3000;
+    pathplan::PlanSettings off = on;
+    turn_off(off);
+    pathplan::PlanOutcome a, b;
+    ASSERT_NO_FATAL_FAILURE(PlanTwoCourses(spec, off, on, &a, &b)) << "seed " << seed;
+    EXPECT_LE(b.result.iterations, a.result.iterations) << "seed " << seed;
+    sums->with += b.result.iterations;
+    sums->without += a.result.iterations;
+  }
 }
 
 TEST(Replay, SavedCasesPassEveryCheck) {
@@ -339,22 +367,14 @@ TEST(Backtracking, FewerLpsToTheSameOptimumOnALongPath) {
 // the last LP held active. On the 1500-segment paths of seeds 1-4 the
 // polish with the slack rule alone failed until iteration 20 / 32 / 42 /
 // 50; with the LP's rows it ends the runs at 20 / 17 / 18 / 50 (measured;
-// seeds 5-8: 37 / 33 / 39 / 30 against 18 / 24 / 32 / 30), at the same ET.
+// seeds 5-8: 37 / 33 / 39 / 30 against 18 / 24 / 32 / 30), at the same ET;
+// with the LP's multipliers as the polish's start too (eleventh session)
+// at 18 / 17 / 18 / 36.
 TEST(LpActivePolish, FewerIterationsToTheSameOptimumOnLongPaths) {
-  int with = 0, without = 0;
-  for (int seed = 1; seed <= 4; ++seed) {
-    const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, seed);
-    pathplan::PlanSettings on;
-    on.max_iterations = 3000;
-    pathplan::PlanSettings off = on;
-    off.no_lp_active_polish = true;
-    pathplan::PlanOutcome a, b;
-    ASSERT_NO_FATAL_FAILURE(PlanTwoCourses(spec, off, on, &a, &b)) << "seed " << seed;
-    EXPECT_LE(b.result.iterations, a.result.iterations) << "seed " << seed;
-    with += b.result.iterations;
-    without += a.result.iterations;
-  }
-  EXPECT_LT(4 * with, 3 * without) << with << " against " << without;
+  IterationSums sums;
+  ASSERT_NO_FATAL_FAILURE(CompareOnLongPaths(
+      [](pathplan::PlanSettings& s) { s.no_lp_active_polish = true; }, &sums));
+  EXPECT_LT(4 * sums.with, 3 * sums.without) << sums.with << " against " << sums.without;
 }
 
 // TrustRegionOptions::polish_lp_multipliers (the engine's default; off
@@ -366,20 +386,10 @@ TEST(LpActivePolish, FewerIterationsToTheSameOptimumOnLongPaths) {
 // 1500-segment paths of seeds 1-4: 20 / 17 / 18 / 50 -> 18 / 17 / 18 / 36
 // iterations (seeds 5-8: 18 / 24 / 32 / 30 -> 16 / 24 / 16 / 26; measured).
 TEST(LpPolishMultipliers, FewerIterationsToTheSameOptimumOnLongPaths) {
-  int with = 0, without = 0;
-  for (int seed = 1; seed <= 4; ++seed) {
-    const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, seed);
-    pathplan::PlanSettings on;
-    on.max_iterations = 3000;
-    pathplan::PlanSettings off = on;
-    off.no_lp_polish_multipliers = true;
-    pathplan::PlanOutcome a, b;
-    ASSERT_NO_FATAL_FAILURE(PlanTwoCourses(spec, off, on, &a, &b)) << "seed " << seed;
-    EXPECT_LE(b.result.iterations, a.result.iterations) << "seed " << seed;
-    with += b.result.iterations;
-    without += a.result.iterations;
-  }
-  EXPECT_LT(10 * with, 9 * without) << with << " against " << without;
+  IterationSums sums;
+  ASSERT_NO_FATAL_FAILURE(CompareOnLongPaths(
+      [](pathplan::PlanSettings& s) { s.no_lp_polish_multipliers = true; }, &sums));
+  EXPECT_LT(10 * sums.with, 9 * sums.without) << sums.with << " against " << sums.without;
 }
 
 // Once f stops moving (an accepted step lowers it by at most 1e-10
