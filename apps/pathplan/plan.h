@@ -17,7 +17,7 @@
 namespace pathplan {
 
 /// Wall-time limit of a plan unless one is given, s. Long enough for the
-/// issue's longest paths: a 1e5-segment path takes 70-120 s on the 2-core
+/// issue's longest paths: a 1e5-segment path takes 60-120 s on the 2-core
 /// machine of docs/benchmarks.md, and the former 60 s stopped it before its
 /// certificate (status time_limit, ET 6.7e-7 above the optimum).
 inline constexpr double kDefaultTimeLimit = 600.0;

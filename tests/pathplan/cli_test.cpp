@@ -101,7 +101,7 @@ TEST(Cli, MissingFileAndBadOptions) {
   EXPECT_NE(r.out.find("lambda"), std::string::npos) << r.out;
 }
 
-// A 1e5-segment path takes 70-120 s here; the default must not cut it off
+// A 1e5-segment path takes 60-120 s here; the default must not cut it off
 // (it was 60 s). The help shows the value the option takes when omitted.
 TEST(Cli, DefaultTimeLimitLeavesRoomForLongPaths) {
   CliRun r = Exec("solve --help");
