@@ -339,15 +339,18 @@ TEST(FirstLp, ActiveSetStartCutsTheColdLpAndKeepsTheOptimum) {
 
 // TrustRegionOptions::backtrack_rejected_steps (the engine's default; off
 // with --no-backtracking): a rejected LP step is shortened to 1/2 or 1/4
-// before a new LP is solved. On this 1500-segment random path the trust
-// region needs 71 LPs instead of 119 (measured), and both courses end at
-// the same optimum.
+// before a new LP is solved. On this 1500-segment random path, on the
+// course below, the trust region needs 40 LPs instead of 119 (measured on
+// 68260e8; 71 when the test was written, in the ninth session), and both
+// courses end at the same optimum. With every default (the polish rules of
+// the tenth and eleventh sessions on) it is 36 instead of 53.
 TEST(Backtracking, FewerLpsToTheSameOptimumOnALongPath) {
   const slp::path::PathSpec spec = slp::path::GenerateRandomPath(1500, 1);
   pathplan::PlanSettings on;
   on.max_iterations = 3000;
-  // The course this was measured on (both polish rules of the tenth
-  // session end both runs sooner).
+  // The course measured above (both polish rules of the tenth session
+  // end both runs sooner; the eleventh session's start changes nothing
+  // here).
   on.no_lp_active_polish = true;
   on.no_stall_polish = true;
   pathplan::PlanSettings off = on;
