@@ -73,6 +73,7 @@ PlanSettings SettingsFrom(const SolveArgs& a) {
   s.no_lp_active_polish = a.no_lp_active_polish;
   s.no_stall_polish = a.no_stall_polish;
   s.no_lp_polish_multipliers = a.no_lp_polish_multipliers;
+  s.no_partial_polish = a.no_partial_polish;
   if (a.max_iterations < 1) throw std::invalid_argument("--max-iterations must be >= 1");
   s.max_iterations = a.max_iterations;
   if (!(a.time_limit > 0.0)) throw std::invalid_argument("--time-limit must be positive");

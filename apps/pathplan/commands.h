@@ -27,6 +27,7 @@ struct SolveArgs {
   bool no_lp_active_polish = false;   ///< --no-lp-active-polish
   bool no_stall_polish = false;       ///< --no-stall-polish
   bool no_lp_polish_multipliers = false;  ///< --no-lp-polish-multipliers
+  bool no_partial_polish = false;         ///< --no-partial-polish
   int max_iterations = 500;
   double time_limit = kDefaultTimeLimit;
   std::vector<double> start;  ///< Empty or {T, TAU}: overrides the file's start.

@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
               "Trust region: no early Newton polish every 8 iterations once the ET stops moving");
   s->add_flag("--no-lp-polish-multipliers", solve.no_lp_polish_multipliers,
               "Trust region: the early Newton polish starts from least-squares multipliers, not the LP's row duals");
+  s->add_flag("--no-partial-polish", solve.no_partial_polish,
+              "Trust region: a blocked early Newton polish is dropped, not finished on the corners that did not block it");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
   s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(pathplan::kDefaultTimeLimit);
   s->add_option("--start", solve.start, "Start from T,TAU for every segment and blend (may be infeasible)")

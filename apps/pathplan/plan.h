@@ -54,6 +54,9 @@ struct PlanSettings {
   /// the last LP's row duals
   /// (TrustRegionOptions::polish_lp_multipliers, on by default).
   bool no_lp_polish_multipliers = false;
+  /// TR: a blocked early polish is not finished on the corners that did not
+  /// block it (TrustRegionOptions::partial_polish, on by default).
+  bool no_partial_polish = false;
   int max_iterations = 500;          ///< Iteration limit.
   double time_limit = kDefaultTimeLimit;  ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.

@@ -166,6 +166,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.polish_lp_multipliers = ParseBool(k, v);
        }},
+      {{"tr_partial_polish"},
+       "trust region: finish a blocked early polish on the corners that did not block it, 0/1 (default 1)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.partial_polish = ParseBool(k, v);
+       }},
       {{"tr_slow_step_correction"},
        "trust region: second-order correction of slow accepted steps, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

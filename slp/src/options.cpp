@@ -101,6 +101,9 @@ std::string SolverOptions::Validate() const {
             "trust_region.grow_factor must be > 1");
   c.OpenUnit("trust_region.steering_fraction", t.steering_fraction);
   c.OpenUnit("trust_region.open_bound_step_fraction", t.open_bound_step_fraction);
+  c.Require(t.settled_scale > 0.0 && t.settled_scale <= 1.0,
+            "trust_region.settled_scale must be in (0, 1]");
+  c.Require(t.partial_polish_rings >= 0, "trust_region.partial_polish_rings must be >= 0");
   c.NonNegative("feasibility.absolute", feasibility.absolute);
   c.NonNegative("feasibility.relative", feasibility.relative);
   c.Require(feasibility.absolute + feasibility.relative > 0.0,

@@ -70,6 +70,11 @@ constexpr double kZeroMultiplier = 1e-14;
 /// point's.
 constexpr double kRounding = 1e-12;
 
+/// Violated rows (relative to 1 + |bound|) that a polish from an infeasible
+/// point (PolishOptions::restore_violated_rows) pulls onto their bound even
+/// beyond active_tolerance.
+constexpr double kRestoreBelow = 1e-4;
+
 bool Near(double v, double bound, double tol) {
   return std::isfinite(bound) && std::abs(v - bound) <= tol * (1.0 + std::abs(bound));
 }
@@ -159,7 +164,13 @@ class Polisher {
     std::vector<double> y(m_, 0.0);
     for (int i : as.rows) y[i] = y0[i];
 
-    const double f_limit = x0.f + 1e-12 * (1.0 + std::abs(x0.f));
+    // From an infeasible x0 (restore_violated_rows) feasibility may cost
+    // objective: the caller's limit (its best feasible f) applies, as in
+    // PolishImpl's final check. With x0.f here a 1e5-segment iterate 2.8e-3
+    // infeasible was polished onto the optimum, to 3e-14, and thrown away.
+    const double f_limit = std::isfinite(options_.objective_limit)
+                               ? options_.objective_limit
+                               : x0.f + 1e-12 * (1.0 + std::abs(x0.f));
     double previous = std::numeric_limits<double>::infinity();
     bool have = false;
     const bool debug = std::getenv("SLP_DEBUG_POLISH") != nullptr;
@@ -433,6 +444,16 @@ ActiveSet FindActiveSet(const NlpModel& model, const EvaluatedPoint& x0, double 
   for (int i = 0; i < m; ++i) {
     const double v = x0.g[i];
     bool lo = Near(v, gl[i], tol), up = Near(v, gu[i], tol);
+    // Pulling violated rows onto their bounds (restore_violated): also
+    // those violated by more than tol, up to kRestoreBelow (the gap of a
+    // corner still settling), or one is kept at its violation (its
+    // allowance) and the polished point is infeasible (seen: 6e-6 on a
+    // 1e5-segment path). Not further: from an iterate 1e-2 infeasible a
+    // 12-segment path was polished onto a KKT point 4.9e-4 above SLP's.
+    if (restore_violated && !lo && !up) {
+      if (v < gl[i] && Near(v, gl[i], kRestoreBelow)) lo = true;
+      else if (v > gu[i] && Near(v, gu[i], kRestoreBelow)) up = true;
+    }
     if (!lo && !up && lp_says_active[static_cast<std::size_t>(i)]) {
       const double to_lo = std::isfinite(gl[i]) ? std::abs(v - gl[i]) : kInfinity;
       const double to_up = std::isfinite(gu[i]) ? std::abs(v - gu[i]) : kInfinity;
@@ -547,8 +568,42 @@ bool Release(ActiveSet& as, const std::vector<int>& rows, const std::vector<int>
   return changed;
 }
 
+/// Freezes the columns that block a Newton step (PolishOptions::
+/// freeze_blockers) at their values in x: the blocking columns, and every
+/// column of a blocking row. Active rows through a frozen column are held at
+/// their values in x with a multiplier of either sign: the corner they
+/// belong to is left as SLP had it. Returns the number of columns frozen.
+int FreezeBlockers(const NlpModel& model, const EvaluatedPoint& x, const Blocking& blocking,
+                   ActiveSet& as, std::vector<char>& frozen) {
+  const SparsityPattern& pat = model.pattern();
+  const std::vector<int>& rstart = model.row_entry_start();
+  const std::vector<int>& rentries = model.row_entries();
+  int count = 0;
+  const auto freeze = [&](int j) {
+    if (frozen[static_cast<std::size_t>(j)] || as.fixed_sign[j] != 0) return;
+    frozen[static_cast<std::size_t>(j)] = 1;
+    as.fixed_sign[j] = 2;
+    as.fixed_value[j] = x.x[j];
+    ++count;
+  };
+  for (const auto& [j, side] : blocking.cols) freeze(j);
+  for (const auto& [i, side] : blocking.rows)
+    for (int r = rstart[i]; r < rstart[i + 1]; ++r) freeze(pat.cols[rentries[r]]);
+  for (std::size_t a = 0; a < as.rows.size(); ++a) {
+    const int i = as.rows[a];
+    for (int r = rstart[i]; r < rstart[i + 1]; ++r)
+      if (frozen[static_cast<std::size_t>(pat.cols[rentries[r]])]) {
+        as.target[a] = x.g[i];
+        as.row_sign[a] = 0;
+        break;
+      }
+  }
+  return count;
+}
+
 bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& current,
-                const PolishOptions& options, KktEstimate* polished) {
+                const PolishOptions& options, KktEstimate* polished,
+                std::vector<int>* frozen_columns) {
   const int n = model.n(), m = model.m();
   if (!x.has_values || !x.has_derivatives || static_cast<int>(x.x.size()) != n ||
       static_cast<int>(x.g.size()) != m || static_cast<int>(x.gradient.size()) != n ||
@@ -582,9 +637,39 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
   // at their optimum).
   int augmentations = 0;
   constexpr int kMaxAugmentations = 4;
+  // Partial results (freeze_blockers): the columns frozen so far and the
+  // best acceptable point with them frozen.
+  const bool may_freeze = options.freeze_blockers && frozen_columns != nullptr;
+  std::vector<char> frozen(static_cast<std::size_t>(n), 0);
+  int num_frozen = 0, freezes = 0;
+  constexpr int kMaxFreezes = 8;
+  const int max_frozen = static_cast<int>(options.max_frozen_share * n);
+  bool partial = false;
+  std::vector<char> unsettled;  // of the partial point: frozen, or wrong-signed
+  EvaluatedPoint partial_point;
+  KktEstimate partial_kkt;
+  constexpr double kPartialResidual = 1e-10;
+  const bool debug = std::getenv("SLP_DEBUG_POLISH") != nullptr;
   for (int attempt = 0; attempt < 2; ++attempt) {
     Candidate cand;
     const bool have = polisher.Run(x, as, y0, cand, over, blocking);
+    // Blocking columns are frozen at once: fixing one at its bound moved
+    // the start off its rows on every long path looked at (a corner still
+    // on its way, not one that ends at the bound), and trying the bound
+    // first took 3e4 segments from 19 to 24 iterations. Blocking rows join
+    // the active set first, as without freezing.
+    const bool rows_only = blocking.cols.empty();
+    if (!have && !blocking.empty() && may_freeze && freezes < kMaxFreezes &&
+        !(rows_only && augmentations < kMaxAugmentations)) {
+      ++freezes;
+      num_frozen += FreezeBlockers(model, x, blocking, as, frozen);
+      if (debug)
+        std::fprintf(stderr, "polish: %d columns frozen (%zu blocking columns, %zu rows)\n",
+                     num_frozen, blocking.cols.size(), blocking.rows.size());
+      if (num_frozen > max_frozen) break;
+      --attempt;
+      continue;
+    }
     if (!have && !blocking.empty() && augmentations < kMaxAugmentations) {
       ++augmentations;
       for (const auto& [j, side] : blocking.cols) {
@@ -608,7 +693,26 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
       const double zero = kZeroMultiplier * std::max(1.0, gnorm);
       std::vector<double> z = BoundMultipliers(model, cand.p, cand.y, as);
       WrongSigns(cand.y, z, zero, as, wrong_rows, wrong_cols);
-      if (wrong_rows.empty() && wrong_cols.empty() && model.IsFeasible(cand.p) &&
+      if (num_frozen > 0) {
+        // Run's best keeps every row within its violation at x and f not
+        // above f(x); what is asked of a partial point besides is that
+        // Newton's method converged on the rest and the signs are right.
+        // Wrong-signed multipliers mark more corners whose active set is
+        // not yet the solution's: they join the unsettled columns.
+        if (cand.residual <= kPartialResidual && cand.p.f <= f_limit &&
+            (!partial || cand.p.f < partial_point.f)) {
+          partial_kkt = ComputeKkt(model, cand.p, cand.y, z, tol);
+          partial_point = cand.p;
+          unsettled = frozen;
+          const std::vector<int>& rs = model.row_entry_start();
+          const std::vector<int>& re = model.row_entries();
+          for (int i : wrong_rows)
+            for (int r = rs[i]; r < rs[i + 1]; ++r)
+              unsettled[static_cast<std::size_t>(model.pattern().cols[re[r]])] = 1;
+          for (int j : wrong_cols) unsettled[static_cast<std::size_t>(j)] = 1;
+          partial = true;
+        }
+      } else if (wrong_rows.empty() && wrong_cols.empty() && model.IsFeasible(cand.p) &&
           cand.p.f <= f_limit) {
         KktEstimate k = ComputeKkt(model, cand.p, cand.y, z, tol);
         const double res = Residual(k);
@@ -647,6 +751,17 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
     }
     if (!Release(as, wrong_rows, wrong_cols)) break;
   }
+  if (frozen_columns != nullptr) frozen_columns->clear();
+  if (!found && partial) {
+    for (int j = 0; j < n; ++j)
+      if (unsettled[static_cast<std::size_t>(j)]) frozen_columns->push_back(j);
+    if (debug)
+      std::fprintf(stderr, "polish: partial result, %d columns frozen, %zu unsettled, f %.17g\n",
+                   num_frozen, frozen_columns->size(), partial_point.f);
+    x = std::move(partial_point);
+    if (polished != nullptr) *polished = std::move(partial_kkt);
+    return true;
+  }
   if (!found) return false;
   x = std::move(best_point);
   if (polished != nullptr) *polished = std::move(best_kkt);
@@ -656,11 +771,13 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
 }  // namespace
 
 bool PolishKkt(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& current,
-               const PolishOptions& options, KktEstimate* polished) {
+               const PolishOptions& options, KktEstimate* polished,
+               std::vector<int>* frozen_columns) {
   try {
     EvaluatedPoint work = x;
     KktEstimate result;
-    if (!PolishImpl(model, work, current, options, &result)) return false;
+    if (frozen_columns != nullptr) frozen_columns->clear();
+    if (!PolishImpl(model, work, current, options, &result, frozen_columns)) return false;
     x = std::move(work);
     if (polished != nullptr) *polished = std::move(result);
     return true;

@@ -61,14 +61,36 @@ struct PolishOptions {
   /// has free columns that no active row holds (the step leaves through a
   /// bound and the polish fails). Empty: the slack rule alone.
   std::vector<int> lp_active_rows;
+  /// When a Newton step is blocked by a column bound (or, after
+  /// max_augmentations, by inactive rows), freeze the blocking columns (and
+  /// the columns of the blocking rows) at their values in x instead of
+  /// fixing them at the bound, hold the active rows through them at their
+  /// values, and go on with the rest. On a long path the step is blocked by
+  /// a few corners still on their way (their active set is not yet the
+  /// solution's), while Newton's method converges on everything else. If
+  /// no fully certified point is found, PolishKkt may then return a partial
+  /// one (see PolishKkt). Off: the blocking column is fixed at its bound.
+  bool freeze_blockers = false;
+  /// Freeze at most this share of the columns (a partial polish that has
+  /// to freeze more is not worth having).
+  double max_frozen_share = 0.01;
 };
 
 /// x must be feasible (unless options.restore_violated_rows), with values
 /// and derivatives; `current` its
 /// certificate. Returns true and replaces x and *polished when a better
 /// certified point was found; otherwise leaves x untouched.
+///
+/// With options.freeze_blockers and frozen_columns non-null it may instead
+/// return a partial result: *frozen_columns lists the columns frozen at
+/// their values in x; on every other column and every active row not
+/// through a frozen column the Newton residual is below 1e-10 (the KKT
+/// conditions hold there), f is not above f(x) and the l1 row violation
+/// not above x's (beyond rounding). *polished is then the point's own
+/// estimate (not a certificate). *frozen_columns is empty after a full
+/// success.
 [[nodiscard]] bool PolishKkt(const NlpModel& model, EvaluatedPoint& x,
                              const KktEstimate& current, const PolishOptions& options,
-                             KktEstimate* polished);
+                             KktEstimate* polished, std::vector<int>* frozen_columns = nullptr);
 
 }  // namespace slp::internal

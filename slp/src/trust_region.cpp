@@ -16,6 +16,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <cstdio>
+#include <cstdlib>
 
 #include "engine_internal.h"
 #include "eqp_step.h"
@@ -86,6 +88,49 @@ void AdaptScales(const std::vector<double>& from, const std::vector<double>& to,
     }
     last_step[j] = d;
   }
+}
+
+// After a partial polish (TrustRegionOptions::partial_polish): the columns
+// within `rings` rows of a frozen one keep a full box, every other column's
+// scale drops to `settled`: Newton's method has put those at a KKT point of
+// their part, and an LP step there would only zig-zag along the directions
+// the linear model cannot see (the non-vertex optimum's null space).
+std::vector<char> SettleOutside(const NlpModel& model, const std::vector<int>& frozen, int rings,
+                                double settled, std::vector<double>& scale) {
+  const int n = model.n();
+  const SparsityPattern& pat = model.pattern();
+  const std::vector<int>& rstart = model.row_entry_start();
+  const std::vector<int>& rentries = model.row_entries();
+  // Column -> rows (built here: a partial polish is rare).
+  std::vector<int> cstart(static_cast<std::size_t>(n) + 1, 0);
+  for (std::size_t k = 0; k < pat.size(); ++k) ++cstart[pat.cols[k] + 1];
+  for (int j = 0; j < n; ++j) cstart[j + 1] += cstart[j];
+  std::vector<int> crows(pat.size());
+  std::vector<int> fill(cstart.begin(), cstart.end() - 1);
+  for (std::size_t k = 0; k < pat.size(); ++k) crows[fill[pat.cols[k]]++] = pat.rows[k];
+  std::vector<char> keep(static_cast<std::size_t>(n), 0);
+  std::vector<int> layer;
+  for (int j : frozen) {
+    keep[static_cast<std::size_t>(j)] = 1;
+    layer.push_back(j);
+  }
+  for (int r = 0; r < rings; ++r) {
+    std::vector<int> next;
+    for (int j : layer)
+      for (int e = cstart[j]; e < cstart[j + 1]; ++e) {
+        const int i = crows[e];
+        for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
+          const int c = pat.cols[rentries[q]];
+          if (!keep[static_cast<std::size_t>(c)]) {
+            keep[static_cast<std::size_t>(c)] = 1;
+            next.push_back(c);
+          }
+        }
+      }
+    layer = std::move(next);
+  }
+  for (int j = 0; j < n; ++j) scale[j] = keep[static_cast<std::size_t>(j)] ? 1.0 : settled;
+  return keep;
 }
 
 // The step test is per component: relative to ||x||_inf, a blend time of
@@ -184,6 +229,21 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   // a small step then means "stuck in this box", not "converged". Reset the
   // scales once per accepted step and look again.
   bool scales_reset_since_step = false;
+  bool settled_by_partial = false;  // the scales are a partial polish's (SettleOutside)
+  std::vector<double> partial_y;    // that polish's multipliers
+  std::vector<int> partial_frozen;  // its unsettled columns
+  std::vector<char> partial_keep;   // the columns whose box it kept
+  int partial_rings = 0;            // rings of neighbours kept
+  // When the corners left to SLP cannot move on (no predicted reduction, a
+  // rejected step: a violated row, say, that needs a settled column), the
+  // kept region grows fourfold, and past 64 rings every box is reopened.
+  const auto widen_kept = [&]() -> bool {
+    partial_rings *= 4;
+    if (partial_rings > 64) return false;
+    partial_keep = SettleOutside(model, partial_frozen, partial_rings, t.settled_scale, scale);
+    std::fill(last_step.begin(), last_step.end(), 0.0);
+    return true;
+  };
   const auto can_reset_scales = [&] {
     return t.adaptive_scaling && !scales_reset_since_step &&
            std::any_of(scale.begin(), scale.end(), [](double v) { return v < 1.0; });
@@ -192,6 +252,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     std::fill(scale.begin(), scale.end(), 1.0);
     std::fill(last_step.begin(), last_step.end(), 0.0);
     scales_reset_since_step = true;
+    settled_by_partial = false;
   };
   auto merit = [&](const EvaluatedPoint& p) { return weight * p.f + nu * model.L1Violation(p); };
   Outcome outcome{SolveStatus::kIterationLimit, "iteration limit reached"};
@@ -212,6 +273,85 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
   };
   const double kkt_tol = o.termination.kkt_tolerance;
   const auto kkt_good = [&](const KktEstimate& k) { return MeetsTolerance(k.residuals, kkt_tol); };
+  // The early polish (TrustRegionOptions::early_polish) of the iterate x,
+  // whose LP is the last one solved. Sets kkt_point and certificate when x
+  // (polished or not) meets the KKT tolerance; the caller relinearizes.
+  const auto EarlyPolish = [&](IterationRecord& rec, bool& kkt_point, KktEstimate& certificate) {
+    const double polish_start = ctx.Elapsed();
+    PolishOptions po;
+    const std::vector<int> lp_rows = LpActiveRows(lp.row_duals());
+    if (t.polish_lp_active_rows) po.lp_active_rows = lp_rows;
+    const std::span<const double> lp_y = lp.row_duals();
+    const bool x_feasible = model.IsFeasible(x);
+    const KktEstimate current = ComputeKkt(model, x, {}, {}, 1e-6);
+    // The polish's baseline (its residuals) and start multipliers (y).
+    KktEstimate start = current;
+    if (settled_by_partial && partial_y.size() == start.y.size() && start.y.size() == lp_y.size()) {
+      // Where the settled columns' boxes are tiny the box, not the rows,
+      // holds them, and the LP's duals there say nothing: start from the
+      // partial polish's multipliers, and from the LP's on the rows through
+      // the columns SLP was left to move.
+      start.y = partial_y;
+      const SparsityPattern& pat = model.pattern();
+      std::vector<char> near(start.y.size(), 0);
+      for (std::size_t k = 0; k < pat.size(); ++k)
+        if (partial_keep[static_cast<std::size_t>(pat.cols[k])]) near[pat.rows[k]] = 1;
+      for (std::size_t i = 0; i < near.size(); ++i)
+        if (near[i]) start.y[i] = 0.0;
+      if (t.polish_lp_multipliers)
+        for (int i : lp_rows)
+          if (near[static_cast<std::size_t>(i)]) start.y[i] = lp_y[i];
+    } else if (t.polish_lp_multipliers && start.y.size() == lp_y.size()) {
+      for (int i : lp_rows) start.y[i] = lp_y[i];
+    }
+    lp.ReleaseWorkspace();
+    KktEstimate polished;
+    if (!x_feasible) {
+      // The iterate may creep with a row violated by a constant second-
+      // order amount (seen: 4e-8 for 300 iterations on a 1e4-segment
+      // path); Newton on the active set also pulls it onto its bound.
+      po.restore_violated_rows = true;
+      // Feasibility may cost objective, but no more than the penalty
+      // function says it is worth (f + nu h): from an iterate early in the
+      // run, the best feasible f alone let the polish end on a KKT point
+      // 4.9e-4 above the optimum SLP would have reached (a 12-segment path).
+      double limit = weight * x.f + nu * model.L1Violation(x);
+      if (ctx.has_best) limit = std::min(limit, ctx.best.f);
+      po.objective_limit = limit + 1e-12 * (1.0 + std::abs(limit));
+    }
+    EvaluatedPoint p = x;
+    po.freeze_blockers = t.partial_polish && t.adaptive_scaling;
+    if (std::getenv("SLP_DEBUG_POLISH"))
+      std::fprintf(stderr, "polish attempt at iteration %d (feasible %d)\n", rec.iteration, (int)x_feasible);
+    std::vector<int> frozen;
+    if (x_feasible && kkt_good(current)) {
+      kkt_point = true;
+      certificate = current;
+    } else if (PolishKkt(model, p, start, po, &polished, &frozen) &&
+               ((frozen.empty() && kkt_good(polished)) || merit(p) < merit(x))) {
+      x = std::move(p);
+      ctx.OfferBest(x);
+      rec.objective = rec.objective_after_reset = x.f;
+      if (frozen.empty()) {
+        rec.note += rec.note.empty() ? "Newton polish" : "; Newton polish";
+        kkt_point = kkt_good(polished);
+        if (kkt_point) certificate = std::move(polished);
+      } else {
+        rec.note += rec.note.empty() ? "partial Newton polish" : "; partial Newton polish";
+        partial_rings = t.partial_polish_rings;
+        partial_keep = SettleOutside(model, frozen, partial_rings, t.settled_scale, scale);
+        partial_frozen = std::move(frozen);
+        std::fill(last_step.begin(), last_step.end(), 0.0);
+        settled_by_partial = true;
+        partial_y = polished.y;
+      }
+      polish_backoff = 1;
+    } else {
+      polish_backoff = std::min(2 * polish_backoff, 64);
+    }
+    polish_wait = polish_backoff;
+    polish_seconds = ctx.Elapsed() - polish_start;
+  };
   for (int k = 1;; ++k) {
     if (k > max_iterations) break;
     if (ctx.TimeUp()) { outcome = {SolveStatus::kTimeLimit, "time limit reached"}; break; }
@@ -318,6 +458,54 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       rec.feasible = feasible;
       rec.max_violation = model.MaxViolation(x);
       rec.note = rescale ? "no predicted reduction; box scales reset" : "no predicted reduction";
+      // After a partial polish the corners left to SLP have stopped: polish
+      // again before the box opens for every column (there the first LPs
+      // of a 1e5-segment path took 2.8e5 pivots and were all rejected).
+      if (settled_by_partial && !phase1 && t.polish && t.early_polish && time_for(polish_seconds)) {
+        bool kkt_point = false;
+        KktEstimate certificate;
+        const double f_was = x.f;
+        const std::vector<double> x_was = x.x;
+        rec.note = "no predicted reduction";
+        EarlyPolish(rec, kkt_point, certificate);
+        const bool moved = x.x != x_was;
+        if (moved && !lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
+        if (kkt_point) {
+          rec.accepted = moved;
+          rec.feasible = true;
+          rec.max_violation = model.MaxViolation(x);
+          (void)ctx.Record(rec, x);
+          ++ctx.next_iteration;
+          outcome = {SolveStatus::kConverged, "KKT conditions met (Newton polish on the active set)", true};
+          outcome.kkt = std::move(certificate);
+          outcome.kkt_x = x.x;
+          break;
+        }
+        if (moved && settled_by_partial) {  // another partial polish: its scales hold
+          rec.accepted = true;
+          rec.feasible = model.IsFeasible(x);
+          rec.max_violation = model.MaxViolation(x);
+          (void)f_was;
+          if (!ctx.Record(rec, x)) {
+            ++ctx.next_iteration;
+            outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
+            break;
+          }
+          ++ctx.next_iteration;
+          continue;
+        }
+        rec.note = rescale ? "no predicted reduction; box scales reset" : "no predicted reduction";
+        if (settled_by_partial && widen_kept()) {
+          rec.note = "no predicted reduction; kept region widened";
+          if (!ctx.Record(rec, x)) {
+            ++ctx.next_iteration;
+            outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
+            break;
+          }
+          ++ctx.next_iteration;
+          continue;
+        }
+      }
       const bool go_on = ctx.Record(rec, x);
       ++ctx.next_iteration;
       if (rescale) {
@@ -488,44 +676,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       if (!phase1 && t.polish && t.early_polish &&
           decrease <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
           (--polish_wait <= 0 || stalled) && time_for(polish_seconds)) {
-        const double polish_start = ctx.Elapsed();
-        PolishOptions po;
-        const std::vector<int> lp_rows = LpActiveRows(lp.row_duals());
-        if (t.polish_lp_active_rows) po.lp_active_rows = lp_rows;
-        const std::span<const double> lp_y = lp.row_duals();
-        const bool x_feasible = model.IsFeasible(x);
-        const KktEstimate current = ComputeKkt(model, x, {}, {}, 1e-6);
-        // The polish's baseline (its residuals) and start multipliers (y).
-        KktEstimate start = current;
-        if (t.polish_lp_multipliers && start.y.size() == lp_y.size())
-          for (int i : lp_rows) start.y[i] = lp_y[i];
-        lp.ReleaseWorkspace();
-        KktEstimate polished;
-        if (!x_feasible) {
-          // The iterate may creep with a row violated by a constant second-
-          // order amount (seen: 4e-8 for 300 iterations on a 1e4-segment
-          // path); Newton on the active set also pulls it onto its bound.
-          po.restore_violated_rows = true;
-          if (ctx.has_best) po.objective_limit = ctx.best.f + 1e-12 * (1.0 + std::abs(ctx.best.f));
-        }
-        EvaluatedPoint p = x;
-        if (x_feasible && kkt_good(current)) {
-          kkt_point = true;
-          certificate = current;
-        } else if (PolishKkt(model, p, start, po, &polished) &&
-                   (kkt_good(polished) || merit(p) < merit(x))) {
-          x = std::move(p);
-          ctx.OfferBest(x);
-          rec.objective = rec.objective_after_reset = x.f;
-          rec.note += rec.note.empty() ? "Newton polish" : "; Newton polish";
-          kkt_point = kkt_good(polished);
-          if (kkt_point) certificate = std::move(polished);
-          polish_backoff = 1;
-        } else {
-          polish_backoff = std::min(2 * polish_backoff, 64);
-        }
-        polish_wait = polish_backoff;
-        polish_seconds = ctx.Elapsed() - polish_start;
+        EarlyPolish(rec, kkt_point, certificate);
       }
       if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
       if (kkt_point) {
@@ -544,6 +695,15 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       // Shrink below the rejected step; a zero-length step (a failed
       // evaluation at the LP point) still shrinks the radius itself.
       radius = t.shrink_factor * (step > 0.0 ? std::min(radius, step) : radius);
+      if (settled_by_partial) {
+        const bool widened = widen_kept();
+        if (!widened) {
+          reset_scales();
+          scales_reset_since_step = false;
+        }
+        const char* what = widened ? "kept region widened" : "box scales reset";
+        rec.note += rec.note.empty() ? what : std::string("; ") + what;
+      }
     }
     rec.feasible = model.IsFeasible(x);
     rec.max_violation = model.MaxViolation(x);

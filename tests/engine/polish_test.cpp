@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -689,3 +690,66 @@ TEST(Polish, LargeSparseProblem) {
 }
 
 }  // namespace
+
+// Two independent corners. A: min x0 + x1 s.t. x0 x1 >= 1 from (1 + 1e-4,
+// 1 / (1 + 1e-4)), which Newton's method settles. B: min x2 + x3 s.t.
+// x2 x3 >= 1, x2 + 4 x3 >= 4.2 (inactive), x2 >= 1.5, from (3, 1/3): the
+// Newton step of the hyperbola's active set runs x2 below its bound, and
+// fixing x2 there moves the start through the linear row, so the polish
+// has no certified point. With freeze_blockers it freezes x2 where it is,
+// settles A exactly and returns that partial point with x2 listed; without
+// it (or without a list to fill) it returns nothing, as before.
+TEST(Polish, PartialResultFreezesTheCornerThatBlocks) {
+  PolishProblem prob;
+  prob.n = 4;
+  prob.xl = {0.1, 0.1, 1.5, 0.1};
+  prob.xu = {10, 10, 10, 10};
+  prob.linear_objective = true;
+  prob.f = [](auto x) { return x[0] + x[1] + x[2] + x[3]; };
+  prob.grad = [](auto, auto g) { g[0] = g[1] = g[2] = g[3] = 1.0; };
+  Row line;
+  line.cols = {2, 3};
+  line.value = [](auto x) { return x[2] + 4.0 * x[3]; };
+  line.gradient = [](auto, auto g) {
+    g[0] = 1.0;
+    g[1] = 4.0;
+  };
+  line.lower = 4.2;
+  line.linear = true;
+  prob.rows = {Hyperbola(0, 1), Hyperbola(2, 3), line};
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  const double a = 1.0 + 1e-4;
+  const Vec start = {a, 1.0 / a, 3.0, 1.0 / 3.0};
+  EvaluatedPoint x = At(model, start);
+  ASSERT_TRUE(model.IsFeasible(x));
+  const KktEstimate before = Certificate(model, x);
+
+  PolishOptions po;
+  KktEstimate after;
+  EvaluatedPoint plain = x;
+  EXPECT_FALSE(PolishKkt(model, plain, before, po, &after));
+  po.freeze_blockers = true;
+  EXPECT_FALSE(PolishKkt(model, plain, before, po, &after));  // no list: no partial result
+  EXPECT_EQ(plain.x, start);
+
+  po.max_frozen_share = 0.25;  // one of four columns
+  std::vector<int> frozen;
+  ASSERT_TRUE(PolishKkt(model, x, before, po, &after, &frozen));
+  ASSERT_FALSE(frozen.empty());
+  EXPECT_NE(std::find(frozen.begin(), frozen.end(), 2), frozen.end());
+  EXPECT_EQ(std::find(frozen.begin(), frozen.end(), 0), frozen.end());
+  EXPECT_EQ(std::find(frozen.begin(), frozen.end(), 1), frozen.end());
+  EXPECT_NEAR(x.x[0], 1.0, 1e-12);
+  EXPECT_NEAR(x.x[1], 1.0, 1e-12);
+  EXPECT_EQ(x.x[2], 3.0);
+  EXPECT_NEAR(x.x[3], 1.0 / 3.0, 1e-12);
+  EXPECT_TRUE(model.IsFeasible(x));
+  EXPECT_LT(x.f, At(model, start).f);
+
+  // A share that allows no frozen column: no partial result.
+  EvaluatedPoint y = At(model, start);
+  po.max_frozen_share = 0.1;
+  EXPECT_FALSE(PolishKkt(model, y, before, po, &after, &frozen));
+  EXPECT_TRUE(frozen.empty());
+}

@@ -45,6 +45,7 @@ pathplan::PlanSettings RecordedCourse() {
   s.no_lp_active_polish = true;
   s.no_stall_polish = true;
   s.no_lp_polish_multipliers = true;
+  s.no_partial_polish = true;
   return s;
 }
 
@@ -211,13 +212,36 @@ TEST(Replay, TrustRegionDoesNotReplayItselfFromItsStartPoint) {
 // best feasible point (iteration 10) is a KKT point once polished. The
 // restart from it used to take 5 more iterations to come back there (at
 // 1e5 segments such a restart cost a cold LP and ~25 s); the best point is
-// now certified first and returned.
+// now certified first and returned. Since the twelfth session the early
+// polish ends this course at iteration 13 (next test), so the stall is
+// replayed with the early polish off: the course up to the stall is the
+// recorded one, whose early polishes all failed.
 TEST(Replay, StallAtACertifiedBestPointEndsWithoutARestart) {
+  const fs::path file = fs::path(SLP_SOURCE_DIR) / "tests/reliability/cases/seed8000001-index1100102.json";
+  const pathplan::PlanSettings course = RecordedCourse();
+  const slp::path::PathProblem problem(slp::path::ReadPathFile(file.string()),
+                                      pathplan::RowFormOf(course));
+  slp::SolverOptions options = pathplan::MakeOptions(problem, course);
+  options.trust_region.early_polish = false;
+  const slp::SolveResult r = slp::Solve(problem, options);
+  EXPECT_EQ(r.status, slp::SolveStatus::kConverged) << r.message;
+  EXPECT_NE(r.message.find("passes the KKT test"), std::string::npos) << r.message;
+  EXPECT_LE(r.iterations, 15);  // 20 with the restart
+  EXPECT_NEAR(r.objective, 188.5529252, 1e-6);
+}
+
+// The same course with its early polish: at iteration 13 the iterate is
+// 6.2e-6 infeasible, and the polish pulled it onto the optimum (KKT
+// residual 1e-14) but threw the point away, because feasibility had cost
+// objective (its Newton run compared f with the infeasible start's, not
+// with the best feasible f the caller passes), and a row violated by more
+// than 1e-6 was not pulled onto its bound at all. Both fixed: converged at
+// iteration 13 with the polish's certificate, no stall.
+TEST(Replay, EarlyPolishOfAnInfeasibleIterateMayRaiseItsObjective) {
   const pathplan::PlanOutcome out = PlanSavedCase("seed8000001-index1100102.json", RecordedCourse());
   EXPECT_EQ(out.result.status, slp::SolveStatus::kConverged) << out.result.message;
-  EXPECT_NE(out.result.message.find("passes the KKT test"), std::string::npos)
-      << out.result.message;
-  EXPECT_LE(out.result.iterations, 15);  // 20 with the restart
+  EXPECT_NE(out.result.message.find("Newton polish"), std::string::npos) << out.result.message;
+  EXPECT_LE(out.result.iterations, 13);
   EXPECT_NEAR(out.total_time, 188.5529252, 1e-6);
 }
 

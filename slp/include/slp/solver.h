@@ -180,6 +180,21 @@ struct TrustRegionOptions {
   /// segments, seeds 1-3: 37 / 51 / 19 -> 21 / 20 / 17 iterations to the
   /// same ET (docs/algorithms.md, eleventh session).
   bool polish_lp_multipliers = true;
+  /// When the early polish is blocked by a few corners still on their way
+  /// (a Newton step through a column bound or an inactive row), freeze
+  /// those corners at their values and polish the rest; a partial result
+  /// that lowers the penalty function becomes the iterate, and the box
+  /// scales of every column outside the frozen corners (and their
+  /// neighbours) drop to settled_scale, so that the next LPs move only the
+  /// corners still on their way, with a radius set by their own model
+  /// agreement. Needs adaptive_scaling (the scales are its).
+  bool partial_polish = true;
+  /// Box scale of the columns a partial polish has settled (see
+  /// partial_polish); in (0, 1].
+  double settled_scale = 1e-6;
+  /// Rings of neighbours (columns sharing a row) of the frozen columns that
+  /// keep their box after a partial polish.
+  int partial_polish_rings = 2;
   /// After an accepted infeasible iterate, try a Gauss-Newton projection
   /// onto the violated rows (the restoration of MAP/DAPA). A feasible result
   /// is offered as the best point so far and, if it lowers the penalty
