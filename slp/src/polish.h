@@ -73,7 +73,7 @@ struct PolishOptions {
   bool freeze_blockers = false;
   /// Freeze at most this share of the columns (a partial polish that has
   /// to freeze more is not worth having).
-  double max_frozen_share = 0.01;
+  double max_frozen_share = 0.001;
 };
 
 /// x must be feasible (unless options.restore_violated_rows), with values
