@@ -352,6 +352,18 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     polish_wait = polish_backoff;
     polish_seconds = ctx.Elapsed() - polish_start;
   };
+  // The end at a point the early polish certified: its record, then the
+  // outcome that carries the certificate.
+  const auto CertifiedEnd = [&](IterationRecord& rec, KktEstimate&& certificate) {
+    rec.feasible = true;
+    rec.max_violation = model.MaxViolation(x);
+    (void)ctx.Record(rec, x);
+    ++ctx.next_iteration;
+    Outcome end{SolveStatus::kConverged, "KKT conditions met (Newton polish on the active set)", true};
+    end.kkt = std::move(certificate);
+    end.kkt_x = x.x;
+    return end;
+  };
   for (int k = 1;; ++k) {
     if (k > max_iterations) break;
     if (ctx.TimeUp()) { outcome = {SolveStatus::kTimeLimit, "time limit reached"}; break; }
@@ -464,7 +476,6 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       if (settled_by_partial && !phase1 && t.polish && t.early_polish && time_for(polish_seconds)) {
         bool kkt_point = false;
         KktEstimate certificate;
-        const double f_was = x.f;
         const std::vector<double> x_was = x.x;
         rec.note = "no predicted reduction";
         EarlyPolish(rec, kkt_point, certificate);
@@ -472,39 +483,26 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         if (moved && !lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
         if (kkt_point) {
           rec.accepted = moved;
-          rec.feasible = true;
-          rec.max_violation = model.MaxViolation(x);
-          (void)ctx.Record(rec, x);
-          ++ctx.next_iteration;
-          outcome = {SolveStatus::kConverged, "KKT conditions met (Newton polish on the active set)", true};
-          outcome.kkt = std::move(certificate);
-          outcome.kkt_x = x.x;
+          outcome = CertifiedEnd(rec, std::move(certificate));
           break;
         }
-        if (moved && settled_by_partial) {  // another partial polish: its scales hold
-          rec.accepted = true;
+        // Another partial point (its scales hold), or else a wider kept
+        // region; past 64 rings the scales are reset below.
+        const bool again = moved && settled_by_partial;
+        if (again || (settled_by_partial && widen_kept())) {
+          rec.accepted = moved;
           rec.feasible = model.IsFeasible(x);
           rec.max_violation = model.MaxViolation(x);
-          (void)f_was;
-          if (!ctx.Record(rec, x)) {
-            ++ctx.next_iteration;
+          if (!again) rec.note = "no predicted reduction; kept region widened";
+          const bool go_on = ctx.Record(rec, x);
+          ++ctx.next_iteration;
+          if (!go_on) {
             outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
             break;
           }
-          ++ctx.next_iteration;
           continue;
         }
         rec.note = rescale ? "no predicted reduction; box scales reset" : "no predicted reduction";
-        if (settled_by_partial && widen_kept()) {
-          rec.note = "no predicted reduction; kept region widened";
-          if (!ctx.Record(rec, x)) {
-            ++ctx.next_iteration;
-            outcome = {SolveStatus::kStoppedByObserver, "stopped by an observer"};
-            break;
-          }
-          ++ctx.next_iteration;
-          continue;
-        }
       }
       const bool go_on = ctx.Record(rec, x);
       ++ctx.next_iteration;
@@ -680,15 +678,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
       }
       if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
       if (kkt_point) {
-        rec.feasible = true;
-        rec.max_violation = model.MaxViolation(x);
         rec.lp_solves = lp.solves() - lp_before;
         rec.lp_iterations = lp.total_iterations() - it_before;
-        (void)ctx.Record(rec, x);
-        ++ctx.next_iteration;
-        outcome = {SolveStatus::kConverged, "KKT conditions met (Newton polish on the active set)", true};
-        outcome.kkt = std::move(certificate);
-        outcome.kkt_x = x.x;
+        outcome = CertifiedEnd(rec, std::move(certificate));
         break;
       }
     } else {
