@@ -694,11 +694,11 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
       std::vector<double> z = BoundMultipliers(model, cand.p, cand.y, as);
       WrongSigns(cand.y, z, zero, as, wrong_rows, wrong_cols);
       if (num_frozen > 0) {
-        // Run's best keeps every row within its violation at x and f not
-        // above f(x); what is asked of a partial point besides is that
-        // Newton's method converged on the rest and the signs are right.
-        // Wrong-signed multipliers mark more corners whose active set is
-        // not yet the solution's: they join the unsettled columns.
+        // Run's best keeps every row within its violation at x and f within
+        // the limit; what is asked of a partial point besides is that
+        // Newton's method converged on the rest. Wrong-signed multipliers
+        // mark more corners whose active set is not yet the solution's:
+        // they join the unsettled columns.
         if (cand.residual <= kPartialResidual && cand.p.f <= f_limit &&
             (!partial || cand.p.f < partial_point.f)) {
           partial_kkt = ComputeKkt(model, cand.p, cand.y, z, tol);

@@ -85,8 +85,8 @@ struct PolishOptions {
 /// return a partial result: *frozen_columns lists the columns frozen at
 /// their values in x; on every other column and every active row not
 /// through a frozen column the Newton residual is below 1e-10 (the KKT
-/// conditions hold there), f is not above f(x) and the l1 row violation
-/// not above x's (beyond rounding). *polished is then the point's own
+/// conditions hold there), f is not above f(x) (or options.objective_limit)
+/// and no row is more violated than at x (beyond rounding). *polished is then the point's own
 /// estimate (not a certificate). *frozen_columns is empty after a full
 /// success.
 [[nodiscard]] bool PolishKkt(const NlpModel& model, EvaluatedPoint& x,
