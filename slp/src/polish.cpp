@@ -145,6 +145,7 @@ class Polisher {
     blocking.clear();
     Setup(as);
     if (num_colors_ > options_.max_colors) return false;
+    frozen_ = std::any_of(as.fixed_sign.begin(), as.fixed_sign.end(), [](int s) { return s == 2; });
     Allowance(x0);
 
     EvaluatedPoint p;
@@ -193,6 +194,11 @@ class Polisher {
       if (step > 0 && res <= options_.target) break;
       if (step >= options_.max_newton_steps) break;
       if (step > 1 && res > 0.5 * previous) break;  // no longer converging
+      // With frozen columns the run is a gamble on the corners left free; a
+      // first step that raises the residual lost it on every long path
+      // looked at (the 1e5-segment seed-1 file: 5 such runs, each went on to
+      // a residual of 2e2 at the next step), so it ends there.
+      if (step == 1 && frozen_ && res > previous) break;
       previous = res;
 
       std::vector<double> d, y_new;
@@ -427,6 +433,7 @@ class Polisher {
   std::vector<char> nonlinear_active_;
   std::vector<double> allow_;
   int num_colors_ = 0;
+  bool frozen_ = false;  // the active set holds frozen columns (fixed_sign 2)
 };
 
 /// The active set at x0 (see the file comment).
@@ -725,6 +732,15 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
       }
     }
     if (attempt == 1 || (found && best_res <= options.target)) break;
+    // A frozen run that neither converged nor was blocked diverged: the
+    // attempt ends without the release retry below (on the 1e5-segment
+    // seed-1 file that retry was blocked by >1000 columns, past the cap).
+    // With the first-step rule in Run this took 0.6-3 s off each failed
+    // attempt: 1e5 segments, seeds 1-5 (files) and the benchmark's seed 1,
+    // never slower (70.3 -> 63.1 s in the benchmark). It also drops the
+    // retry that could succeed: on the seed-3 file the old code's release
+    // found partial points, 39 iterations in 74.7 s; now 51 in 58 s.
+    if (num_frozen > 0 && !have && blocking.empty()) break;
     // Retry once without the wrong-signed rows/columns. If some row ended
     // outside its allowance, the active rows' equations were inconsistent
     // (dependent rows with different slacks): release the weakly active

@@ -69,7 +69,10 @@ struct PolishOptions {
   /// a few corners still on their way (their active set is not yet the
   /// solution's), while Newton's method converges on everything else. If
   /// no fully certified point is found, PolishKkt may then return a partial
-  /// one (see PolishKkt). Off: the blocking column is fixed at its bound.
+  /// one (see PolishKkt). A run with frozen columns whose first Newton
+  /// step raises the residual, or that ends neither converged nor blocked,
+  /// ends the polish (no release retry): from there it did not recover on
+  /// the long paths looked at. Off: the blocking column is fixed at its bound.
   bool freeze_blockers = false;
   /// Freeze at most this share of the columns (a partial polish that has
   /// to freeze more is not worth having).

@@ -753,3 +753,64 @@ TEST(Polish, PartialResultFreezesTheCornerThatBlocks) {
   EXPECT_FALSE(PolishKkt(model, y, before, po, &after, &frozen));
   EXPECT_TRUE(frozen.empty());
 }
+
+// The corners of PartialResultFreezesTheCornerThatBlocks plus a third, C:
+// min x4 + x5 s.t. x4 x5 >= 1 (bounds -10..10), from (2, 1/2) or (1.5,
+// 1/1.5). B's column x2 blocks the first Newton step and is frozen. From
+// (1.5, ...) the frozen run converges (C's residual falls at every step)
+// and a partial point comes back with A and C settled. From (2, ...)
+// Newton's first step on C overshoots to (-0.55, 1.14), raising the
+// residual from 0.71 to 1.69: the frozen run ends there and so does the
+// polish, with nothing (on a 1e5-segment path such runs went on to a
+// residual of 2e2; this one would have recovered, which is the price).
+TEST(Polish, FrozenRunWhoseFirstStepRaisesTheResidualEndsThePolish) {
+  PolishProblem prob;
+  prob.n = 6;
+  prob.xl = {0.1, 0.1, 1.5, 0.1, -10, -10};
+  prob.xu = {10, 10, 10, 10, 10, 10};
+  prob.linear_objective = true;
+  prob.f = [](auto x) { return x[0] + x[1] + x[2] + x[3] + x[4] + x[5]; };
+  prob.grad = [](auto, auto g) { std::fill(g.begin(), g.end(), 1.0); };
+  Row line;
+  line.cols = {2, 3};
+  line.value = [](auto x) { return x[2] + 4.0 * x[3]; };
+  line.gradient = [](auto, auto g) {
+    g[0] = 1.0;
+    g[1] = 4.0;
+  };
+  line.lower = 4.2;
+  line.linear = true;
+  prob.rows = {Hyperbola(0, 1), Hyperbola(2, 3), line, Hyperbola(4, 5)};
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  PolishOptions po;
+  po.freeze_blockers = true;
+  po.max_frozen_share = 1.0 / 6.0;  // one column
+  const double a = 1.0 + 1e-4;
+
+  for (const double c : {1.5, 2.0}) {
+    const Vec start = {a, 1.0 / a, 3.0, 1.0 / 3.0, c, 1.0 / c};
+    EvaluatedPoint x = At(model, start);
+    ASSERT_TRUE(model.IsFeasible(x));
+    KktEstimate after;
+    std::vector<int> frozen;
+    const long calls0 = prob.derivative_calls;
+    const bool partial = PolishKkt(model, x, Certificate(model, x), po, &after, &frozen);
+    const long calls = prob.derivative_calls - calls0;
+    if (c == 1.5) {
+      ASSERT_TRUE(partial);
+      EXPECT_EQ(frozen, (std::vector<int>{2}));
+      EXPECT_NEAR(x.x[4], 1.0, 1e-10);
+      EXPECT_NEAR(x.x[5], 1.0, 1e-10);
+      EXPECT_NEAR(x.x[0], 1.0, 1e-10);
+    } else {
+      EXPECT_FALSE(partial);
+      EXPECT_TRUE(frozen.empty());
+      EXPECT_EQ(x.x, start);
+      // The blocked run (start point, one step) and the frozen run (start
+      // point, one step), each step two colours and the new point: the old
+      // rule went on for five more steps and a release retry.
+      EXPECT_LE(calls, 8) << calls;
+    }
+  }
+}
