@@ -70,6 +70,9 @@ constexpr double kZeroMultiplier = 1e-14;
 /// point's.
 constexpr double kRounding = 1e-12;
 
+/// A Newton residual at or below this is converged to rounding (see Run).
+constexpr double kConvergedResidual = 1e-10;
+
 /// Violated rows (relative to 1 + |bound|) that a polish from an infeasible
 /// point (PolishOptions::restore_violated_rows) pulls onto their bound even
 /// beyond active_tolerance.
@@ -173,6 +176,7 @@ class Polisher {
                                ? options_.objective_limit
                                : x0.f + 1e-12 * (1.0 + std::abs(x0.f));
     double previous = std::numeric_limits<double>::infinity();
+    double last_floor = 0.0;  // of the last iterate p
     bool have = false;
     const bool debug = std::getenv("SLP_DEBUG_POLISH") != nullptr;
     if (debug)
@@ -180,10 +184,35 @@ class Polisher {
                    free_.size(), as.rows.size(), num_colors_);
     for (int step = 0;; ++step) {
       const double res = NewtonResidual(p, y, as);
-      const bool within = AllWithin(p);
-      if (debug)
+      // An active row cannot be put closer to its target than rounding in
+      // its value allows, which on a long path is more than the allowance's
+      // 1e-12: at 1e5 segments Newton's method stalled at a residual of
+      // 2.3e-12 with two active rows 2.2e-12 off their bound 0, the polish
+      // failed at the optimum for 20 iterations and SLP stalled. Once the
+      // residual is below 1e-10 an active row may be off by the residual
+      // (which bounds its scaled violation) beyond its allowance.
+      const double floor = res <= kConvergedResidual ? res : 0.0;
+      const bool within = AllWithin(p, as, floor);
+      last_floor = floor;
+      if (debug) {
         std::fprintf(stderr, "polish: step %d residual %.3e f %.17g max violation %.3e%s\n",
                      step, res, p.f, model_.MaxViolation(p), within ? "" : " (over allowance)");
+        if (!within) {  // how many rows, and the one furthest over
+          int count = 0, worst = -1;
+          double excess = 0.0;
+          for (int i = 0; i < m_; ++i) {
+            const double e = model_.RowViolation(i, p.g[i]) - allow_[i];
+            if (!(e <= 0.0)) {
+              ++count;
+              if (worst < 0 || e > excess) worst = i, excess = e;
+            }
+          }
+          if (worst >= 0)
+            std::fprintf(stderr, "polish:   %d rows over, worst row %d (%s) by %.3e, allowance %.3e\n",
+                         count, worst, apos_[worst] >= 0 ? "active" : "inactive", excess,
+                         allow_[worst]);
+        }
+      }
       if (!std::isfinite(res)) break;
       if (step > 0 && within && p.f <= f_limit && res < best.residual) {
         best.p = p;
@@ -226,8 +255,11 @@ class Polisher {
       for (std::size_t a = 0; a < as.rows.size(); ++a) y[as.rows[a]] = y_new[a];
       p = std::move(trial);
     }
-    for (int i = 0; i < m_; ++i)
-      if (model_.RowViolation(i, p.g[i]) > allow_[i]) over.push_back(i);
+    for (int i = 0; i < m_; ++i) {
+      const int a = apos_[i];
+      const double extra = a >= 0 ? last_floor * (1.0 + std::abs(as.target[a])) : 0.0;
+      if (model_.RowViolation(i, p.g[i]) > allow_[i] + extra) over.push_back(i);
+    }
     return have;
   }
 
@@ -303,9 +335,14 @@ class Polisher {
     return true;
   }
 
-  [[nodiscard]] bool AllWithin(const EvaluatedPoint& p) const {
-    for (int i = 0; i < m_; ++i)
-      if (!(model_.RowViolation(i, p.g[i]) <= allow_[i])) return false;
+  /// Every row within its allowance; an active row also within `floor`
+  /// (1 + |its target|) beyond it (see Run).
+  [[nodiscard]] bool AllWithin(const EvaluatedPoint& p, const ActiveSet& as, double floor) const {
+    for (int i = 0; i < m_; ++i) {
+      const int a = apos_[i];
+      const double extra = a >= 0 ? floor * (1.0 + std::abs(as.target[a])) : 0.0;
+      if (!(model_.RowViolation(i, p.g[i]) <= allow_[i] + extra)) return false;
+    }
     return true;
   }
 
@@ -739,7 +776,7 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
     // attempt: 1e5 segments, seeds 1-5 (files) and the benchmark's seed 1,
     // never slower (70.3 -> 63.1 s in the benchmark). It also drops the
     // retry that could succeed: on the seed-3 file the old code's release
-    // found partial points, 39 iterations in 74.7 s; now 51 in 58 s.
+    // found partial points, 39 iterations in 115 s; now 51 in 89 s.
     if (num_frozen > 0 && !have && blocking.empty()) break;
     // Retry once without the wrong-signed rows/columns. If some row ended
     // outside its allowance, the active rows' equations were inconsistent

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <span>
 #include <utility>
 #include <vector>
@@ -813,4 +814,31 @@ TEST(Polish, FrozenRunWhoseFirstStepRaisesTheResidualEndsThePolish) {
       EXPECT_LE(calls, 8) << calls;
     }
   }
+}
+
+// min x0 + x1 s.t. x0 x1 >= 1 whose value drifts by -3e-12 at each
+// evaluation: a row that cannot be computed closer than a few 1e-12, as on
+// a 1e5-segment path where Newton's method stalled at a residual of 2.3e-12
+// with two active rows 2.2e-12 off their bound. Every Newton iterate then
+// misses the bound by 3e-12 on the infeasible side, over the allowance of
+// 1e-12 (1 + |bound|); once the residual is below 1e-10 an active row may be
+// off by the residual beyond its allowance, so the polish still finds the
+// optimum (with the allowance alone it found nothing).
+TEST(Polish, ActiveRowMayMissItsBoundByRoundingOnceConverged) {
+  PolishProblem prob = HyperbolaProblem();
+  auto evaluations = std::make_shared<int>(0);
+  prob.rows[0].value = [evaluations](auto x) { return x[0] * x[1] - 3e-12 * ++*evaluations; };
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  const double a = 1.0 + 1e-4;
+  EvaluatedPoint x = At(model, {a, 1.0 / a + 1e-9});
+  ASSERT_TRUE(model.IsFeasible(x));
+  KktEstimate after;
+  ASSERT_TRUE(PolishKkt(model, x, Certificate(model, x), PolishOptions{}, &after));
+  EXPECT_NEAR(x.x[0], 1.0, 1e-10);
+  EXPECT_NEAR(x.x[1], 1.0, 1e-10);
+  EXPECT_TRUE(model.IsFeasible(x));
+  EXPECT_GT(model.MaxViolation(x), 2e-12);  // the row did miss by more than the allowance
+  EXPECT_LT(model.MaxViolation(x), 1e-10);
+  EXPECT_LT(after.residuals.stationarity, 1e-10);
 }
