@@ -28,9 +28,10 @@
 //     otherwise the Newton loop stops (no cut-back: near a KKT point of this
 //     active set a blocked step means the active set is wrong).
 //  5. The best iterate (smallest Newton residual among those with every row
-//     within its allowance and f not raised) is checked: multipliers of the
-//     right signs, model.IsFeasible, and ComputeKkt with these multipliers
-//     must report a smaller residual than `current`.
+//     within its allowance — an active row, once the residual is at most
+//     1e-10, within the residual beyond it — and f not raised) is checked:
+//     multipliers of the right signs, model.IsFeasible, and ComputeKkt with
+//     these multipliers must report a smaller residual than `current`.
 //  6. One retry from x0 with a smaller active set, if the first run's best
 //     iterate had wrong-signed multipliers (those rows/columns are
 //     released), or if some row ended outside its allowance: then the
@@ -201,7 +202,9 @@ class Polisher {
           int count = 0, worst = -1;
           double excess = 0.0;
           for (int i = 0; i < m_; ++i) {
-            const double e = model_.RowViolation(i, p.g[i]) - allow_[i];
+            const int a = apos_[i];
+            const double extra = a >= 0 ? floor * (1.0 + std::abs(as.target[a])) : 0.0;
+            const double e = model_.RowViolation(i, p.g[i]) - allow_[i] - extra;
             if (!(e <= 0.0)) {
               ++count;
               if (worst < 0 || e > excess) worst = i, excess = e;

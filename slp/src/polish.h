@@ -13,8 +13,10 @@
 // gradient (columns coloured by the Jacobian's sparsity), solved by a sparse
 // QR (SuiteSparse SPQR; rank deficiency allowed). A polished point is kept
 // only if it is feasible, no row is more violated than at x (beyond
-// rounding), its objective is not worse (beyond rounding), its multipliers
-// have the right signs, and its KKT residual is smaller. Wrong-signed
+// rounding; an active row, once Newton's residual is at most 1e-10, by up
+// to that residual, which rounding in its value can reach), its objective
+// is not worse (beyond rounding), its multipliers have the right signs,
+// and its KKT residual is smaller. Wrong-signed
 // multipliers, or active rows whose equations contradict each other (a
 // weakly active row that is really inactive), make it retry once with
 // those rows released. A row violated at x within the feasibility
@@ -71,8 +73,10 @@ struct PolishOptions {
   /// no fully certified point is found, PolishKkt may then return a partial
   /// one (see PolishKkt). A run with frozen columns whose first Newton
   /// step raises the residual, or that ends neither converged nor blocked,
-  /// ends the polish (no release retry): from there it did not recover on
-  /// the long paths looked at. Off: the blocking column is fixed at its bound.
+  /// ends the polish (no release retry): on the long paths looked at such
+  /// runs did not recover, and the retry that sometimes found a partial
+  /// point cost more than it saved. Off: the blocking column is fixed at
+  /// its bound.
   bool freeze_blockers = false;
   /// Freeze at most this share of the columns (a partial polish that has
   /// to freeze more is not worth having).

@@ -133,6 +133,22 @@ Row Hyperbola(int a, int b, double scale = 1.0) {  // scale * x_a * x_b >= scale
   return r;
 }
 
+/// x2 + 4 x3 >= 4.2 (linear): inactive at (3, 1/3) but in the way of the
+/// Newton step that takes x2 below its bound 1.5 (the blocking corner of
+/// the partial-polish tests).
+Row BlockersLine() {
+  Row line;
+  line.cols = {2, 3};
+  line.value = [](auto x) { return x[2] + 4.0 * x[3]; };
+  line.gradient = [](auto, auto g) {
+    g[0] = 1.0;
+    g[1] = 4.0;
+  };
+  line.lower = 4.2;
+  line.linear = true;
+  return line;
+}
+
 /// min x + y  s.t.  x y >= 1, 0.1 <= x, y <= 10: optimum (1, 1), y = 1,
 /// not a vertex of any linearisation.
 PolishProblem HyperbolaProblem() {
@@ -708,15 +724,7 @@ TEST(Polish, PartialResultFreezesTheCornerThatBlocks) {
   prob.linear_objective = true;
   prob.f = [](auto x) { return x[0] + x[1] + x[2] + x[3]; };
   prob.grad = [](auto, auto g) { g[0] = g[1] = g[2] = g[3] = 1.0; };
-  Row line;
-  line.cols = {2, 3};
-  line.value = [](auto x) { return x[2] + 4.0 * x[3]; };
-  line.gradient = [](auto, auto g) {
-    g[0] = 1.0;
-    g[1] = 4.0;
-  };
-  line.lower = 4.2;
-  line.linear = true;
+  const Row line = BlockersLine();
   prob.rows = {Hyperbola(0, 1), Hyperbola(2, 3), line};
   NlpModel model(prob, {});
   ASSERT_EQ(model.error(), "");
@@ -772,15 +780,7 @@ TEST(Polish, FrozenRunWhoseFirstStepRaisesTheResidualEndsThePolish) {
   prob.linear_objective = true;
   prob.f = [](auto x) { return x[0] + x[1] + x[2] + x[3] + x[4] + x[5]; };
   prob.grad = [](auto, auto g) { std::fill(g.begin(), g.end(), 1.0); };
-  Row line;
-  line.cols = {2, 3};
-  line.value = [](auto x) { return x[2] + 4.0 * x[3]; };
-  line.gradient = [](auto, auto g) {
-    g[0] = 1.0;
-    g[1] = 4.0;
-  };
-  line.lower = 4.2;
-  line.linear = true;
+  const Row line = BlockersLine();
   prob.rows = {Hyperbola(0, 1), Hyperbola(2, 3), line, Hyperbola(4, 5)};
   NlpModel model(prob, {});
   ASSERT_EQ(model.error(), "");
