@@ -125,17 +125,7 @@ struct Blocking {
 class Polisher {
  public:
   Polisher(const NlpModel& model, const PolishOptions& options)
-      : model_(model), options_(options), n_(model.n()), m_(model.m()) {
-    const SparsityPattern& pat = model.pattern();
-    // Column -> entries, for the rows touching a perturbed column.
-    col_start_.assign(n_ + 1, 0);
-    for (std::size_t k = 0; k < pat.size(); ++k) ++col_start_[pat.cols[k] + 1];
-    for (int j = 0; j < n_; ++j) col_start_[j + 1] += col_start_[j];
-    col_entries_.assign(pat.size(), 0);
-    std::vector<int> fill(col_start_.begin(), col_start_.end() - 1);
-    for (std::size_t k = 0; k < pat.size(); ++k)
-      col_entries_[fill[pat.cols[k]]++] = static_cast<int>(k);
-  }
+      : model_(model), options_(options), n_(model.n()), m_(model.m()), columns_(model) {}
 
   /// Runs Newton from x0 with the given active set and start multipliers.
   /// `best` receives the iterate with the smallest Newton residual among
@@ -202,9 +192,7 @@ class Polisher {
           int count = 0, worst = -1;
           double excess = 0.0;
           for (int i = 0; i < m_; ++i) {
-            const int a = apos_[i];
-            const double extra = a >= 0 ? floor * (1.0 + std::abs(as.target[a])) : 0.0;
-            const double e = model_.RowViolation(i, p.g[i]) - allow_[i] - extra;
+            const double e = model_.RowViolation(i, p.g[i]) - Allowed(i, as, floor);
             if (!(e <= 0.0)) {
               ++count;
               if (worst < 0 || e > excess) worst = i, excess = e;
@@ -213,7 +201,7 @@ class Polisher {
           if (worst >= 0)
             std::fprintf(stderr, "polish:   %d rows over, worst row %d (%s) by %.3e, allowance %.3e\n",
                          count, worst, apos_[worst] >= 0 ? "active" : "inactive", excess,
-                         allow_[worst]);
+                         Allowed(worst, as, floor));
         }
       }
       if (!std::isfinite(res)) break;
@@ -258,11 +246,8 @@ class Polisher {
       for (std::size_t a = 0; a < as.rows.size(); ++a) y[as.rows[a]] = y_new[a];
       p = std::move(trial);
     }
-    for (int i = 0; i < m_; ++i) {
-      const int a = apos_[i];
-      const double extra = a >= 0 ? last_floor * (1.0 + std::abs(as.target[a])) : 0.0;
-      if (model_.RowViolation(i, p.g[i]) > allow_[i] + extra) over.push_back(i);
-    }
+    for (int i = 0; i < m_; ++i)
+      if (model_.RowViolation(i, p.g[i]) > Allowed(i, as, last_floor)) over.push_back(i);
     return have;
   }
 
@@ -298,8 +283,8 @@ class Polisher {
     bool any_nonlinear = false;
     for (int j : free_) {
       bool has_rows = false;
-      for (int e = col_start_[j]; e < col_start_[j + 1]; ++e) {
-        const int i = pat.rows[col_entries_[e]];
+      for (int e = columns_.start[j]; e < columns_.start[j + 1]; ++e) {
+        const int i = pat.rows[columns_.entries[e]];
         if (!nonlinear_active_[i]) continue;
         has_rows = true;
         for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
@@ -338,14 +323,16 @@ class Polisher {
     return true;
   }
 
-  /// Every row within its allowance; an active row also within `floor`
-  /// (1 + |its target|) beyond it (see Run).
+  /// Row i's allowance; an active row's also `floor` (1 + |its target|)
+  /// more (see Run).
+  [[nodiscard]] double Allowed(int i, const ActiveSet& as, double floor) const {
+    const int a = apos_[i];
+    return a >= 0 ? allow_[i] + floor * (1.0 + std::abs(as.target[a])) : allow_[i];
+  }
+
   [[nodiscard]] bool AllWithin(const EvaluatedPoint& p, const ActiveSet& as, double floor) const {
-    for (int i = 0; i < m_; ++i) {
-      const int a = apos_[i];
-      const double extra = a >= 0 ? floor * (1.0 + std::abs(as.target[a])) : 0.0;
-      if (!(model_.RowViolation(i, p.g[i]) <= allow_[i] + extra)) return false;
-    }
+    for (int i = 0; i < m_; ++i)
+      if (!(model_.RowViolation(i, p.g[i]) <= Allowed(i, as, floor))) return false;
     return true;
   }
 
@@ -415,8 +402,8 @@ class Polisher {
         if (dense_objective) {
           for (int c : free_) add(c, j, (q.gradient[c] - p.gradient[c]) * inv);
         }
-        for (int e = col_start_[j]; e < col_start_[j + 1]; ++e) {
-          const int i = pat.rows[col_entries_[e]];
+        for (int e = columns_.start[j]; e < columns_.start[j + 1]; ++e) {
+          const int i = pat.rows[columns_.entries[e]];
           if (!nonlinear_active_[i] || y[i] == 0.0) continue;
           const double yi = y[i];
           for (int r = rstart[i]; r < rstart[i + 1]; ++r) {
@@ -468,7 +455,7 @@ class Polisher {
   const NlpModel& model_;
   const PolishOptions& options_;
   int n_, m_;
-  std::vector<int> col_start_, col_entries_;
+  ColumnEntries columns_;  // column -> Jacobian entries: the rows touching a perturbed column
   std::vector<int> fpos_, free_, apos_, color_;
   std::vector<char> nonlinear_active_;
   std::vector<double> allow_;

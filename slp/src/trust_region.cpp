@@ -24,6 +24,7 @@
 #include "kkt.h"
 #include "polish.h"
 #include "restoration.h"
+#include "sparse_kkt.h"
 
 namespace slp::internal {
 namespace {
@@ -101,13 +102,7 @@ std::vector<char> SettleOutside(const NlpModel& model, const std::vector<int>& f
   const SparsityPattern& pat = model.pattern();
   const std::vector<int>& rstart = model.row_entry_start();
   const std::vector<int>& rentries = model.row_entries();
-  // Column -> rows (built here: a partial polish is rare).
-  std::vector<int> cstart(static_cast<std::size_t>(n) + 1, 0);
-  for (std::size_t k = 0; k < pat.size(); ++k) ++cstart[pat.cols[k] + 1];
-  for (int j = 0; j < n; ++j) cstart[j + 1] += cstart[j];
-  std::vector<int> crows(pat.size());
-  std::vector<int> fill(cstart.begin(), cstart.end() - 1);
-  for (std::size_t k = 0; k < pat.size(); ++k) crows[fill[pat.cols[k]]++] = pat.rows[k];
+  const ColumnEntries columns(model);  // built here: a partial polish is rare
   std::vector<char> keep(static_cast<std::size_t>(n), 0);
   std::vector<int> layer;
   for (int j : frozen) {
@@ -117,8 +112,8 @@ std::vector<char> SettleOutside(const NlpModel& model, const std::vector<int>& f
   for (int r = 0; r < rings; ++r) {
     std::vector<int> next;
     for (int j : layer)
-      for (int e = cstart[j]; e < cstart[j + 1]; ++e) {
-        const int i = crows[e];
+      for (int e = columns.start[j]; e < columns.start[j + 1]; ++e) {
+        const int i = pat.rows[columns.entries[e]];
         for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
           const int c = pat.cols[rentries[q]];
           if (!keep[static_cast<std::size_t>(c)]) {
