@@ -41,6 +41,7 @@
 #include "ClpModel.hpp"
 #include "ClpPackedMatrix.hpp"
 #include "ClpSimplex.hpp"
+#include "ClpFactorization.hpp"
 #include "ClpSolve.hpp"
 #include "CoinError.hpp"
 #include "CoinFinite.hpp"
@@ -89,6 +90,19 @@ int FactorizationFrequency(int rows) {
 // optimal vertices CLP returns, so every small path (the test suite, the
 // validation set) would take another course for no gain in time.
 constexpr int kKeepStateRows = 10000;
+
+// CLP sizes its LU factorization's element areas from the basis: U gets
+// 2 (3 basic + 3 nonzeros + 20 000) entries and L half that, times this
+// factor (its default 1; it doubles the factor itself and factorizes again
+// when the areas overflow, and grows it by 10 % when updates run out of
+// room). The path LPs' bases are nearly triangular and fill in little, so
+// half the areas still hold every factorization and its updates. Measured
+// (pathplan solve, the same iterations, LPs and ET): 3e4 segments peak RSS
+// 251 -> 208 MB, 1e5 814 -> 683 MB. 0.25 saved only 2 MB more at 3e4 (the
+// untouched part of an area costs no resident memory). The factor must stay
+// above 1/6: CLP copies the basis (nonzeros + basic slacks) into U before it
+// checks any size, and at 0.1 it wrote past the area (a crash).
+constexpr double kFactorizationAreaFactor = 0.5;
 
 // CLP basis status codes are ClpSimplex::Status, 0 (isFree) .. 5 (isFixed).
 constexpr int kMaxStatusCode = ClpSimplex::isFixed;
@@ -328,6 +342,7 @@ bool ClpBackend::Load(const LpModel& model) {
                        &no_value, nullptr, nullptr, nullptr, nullptr, nullptr);
     model_->setLogLevel(0);
     model_->setOptimizationDirection(1.0);
+    model_->factorization()->areaFactor(kFactorizationAreaFactor);
     small_element_ = model_->getSmallElementValue();
     std::copy(model.objective.begin(), model.objective.end(),
               model_->objective());
