@@ -277,6 +277,12 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     const std::vector<int> lp_rows = LpActiveRows(lp.row_duals());
     if (t.polish_lp_active_rows) po.lp_active_rows = lp_rows;
     const std::span<const double> lp_y = lp.row_duals();
+    // CLP's kept work areas and factorization go before the least-squares
+    // estimate and the polish factorize (the caller relinearizes next, so
+    // the next LP rebuilds them anyway; the duals stay). Held through SPQR
+    // they made the solve's peak: at 1e5 segments 316 MB of CLP's next to
+    // 77 MB of SPQR's and the estimate's.
+    lp.ReleaseWorkspace();
     const bool x_feasible = model.IsFeasible(x);
     const KktEstimate current = ComputeKkt(model, x, {}, {}, 1e-6);
     // The polish's baseline (its residuals) and start multipliers (y).
@@ -299,7 +305,6 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     } else if (t.polish_lp_multipliers && start.y.size() == lp_y.size()) {
       for (int i : lp_rows) start.y[i] = lp_y[i];
     }
-    lp.ReleaseWorkspace();
     KktEstimate polished;
     if (!x_feasible) {
       // The iterate may creep with a row violated by a constant second-
