@@ -317,7 +317,7 @@ bool EqpImpl(const NlpModel& model, const EvaluatedPoint& x, std::span<const dou
       kkt.push_back({e.col, nf + e.row, e.v});   //  J_W
     }
     for (long long a = 0; a < nw; ++a) rhs[nf + a] = -rw[a];
-    if (!SolveSquareQr(nf + nw, kkt, rhs, u)) return Fail(out, "KKT solve failed");
+    if (!SolveSquareQr(nf + nw, std::move(kkt), rhs, u)) return Fail(out, "KKT solve failed");
   }
   for (long long f = 0; f < nf; ++f) d_eqp[free_cols[f]] = u[f];
   q.SetHessian(free_cols, std::move(hp), std::move(hi), std::move(hv), sigma);

@@ -444,8 +444,7 @@ class Polisher {
     for (long long f = 0; f < nf; ++f) rhs[f] = -p.gradient[free_[f]];
     for (long long a = 0; a < na; ++a) rhs[nf + a] = -(p.g[as.rows[a]] - as.target[a]);
     std::vector<double> u;
-    const bool ok = SolveSquareQr(dim, ent, rhs, u);
-    std::vector<Entry>().swap(ent);
+    const bool ok = SolveSquareQr(dim, std::move(ent), rhs, u);
     if (!ok) return false;
     d.assign(u.begin(), u.begin() + nf);
     y_new.assign(u.begin() + nf, u.end());

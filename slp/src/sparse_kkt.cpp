@@ -39,12 +39,13 @@ void ToCompressedColumns(long long dim, const std::vector<SparseEntry>& ent,
   }
 }
 
-bool SolveSquareQr(long long dim, const std::vector<SparseEntry>& ent,
+bool SolveSquareQr(long long dim, std::vector<SparseEntry> ent,
                    const std::vector<double>& rhs, std::vector<double>& solution) {
   if (dim <= 0 || static_cast<long long>(rhs.size()) != dim) return false;
   std::vector<SuiteSparse_long> colp, rowi;
   std::vector<double> val;
   ToCompressedColumns(dim, ent, colp, rowi, val);
+  std::vector<SparseEntry>().swap(ent);
   // Equilibrate: rows by their inf norm, then columns by their 2-norm.
   std::vector<double> rs(dim, 0.0), cs(dim, 0.0);
   for (std::size_t e = 0; e < val.size(); ++e)
@@ -72,6 +73,9 @@ bool SolveSquareQr(long long dim, const std::vector<SparseEntry>& ent,
     std::copy(colp.begin(), colp.end(), static_cast<SuiteSparse_long*>(k->p));
     std::copy(rowi.begin(), rowi.end(), static_cast<SuiteSparse_long*>(k->i));
     std::copy(val.begin(), val.end(), static_cast<double*>(k->x));
+    std::vector<SuiteSparse_long>().swap(colp);
+    std::vector<SuiteSparse_long>().swap(rowi);
+    std::vector<double>().swap(val);
     double* bx = static_cast<double*>(b->x);
     for (long long r = 0; r < dim; ++r) bx[r] = rhs[r] * rs[r];
     cholmod_dense* u =

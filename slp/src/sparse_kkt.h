@@ -45,8 +45,11 @@ void ToCompressedColumns(long long dim, const std::vector<SparseEntry>& ent,
 
 /// Least-squares basic solution (SPQR) of the square system given by `ent`
 /// (dim x dim) and rhs, after equilibrating rows (inf norm) and columns
-/// (2-norm). False on failure or a non-finite solution.
-[[nodiscard]] bool SolveSquareQr(long long dim, const std::vector<SparseEntry>& ent,
+/// (2-norm). False on failure or a non-finite solution. Takes `ent` (move
+/// it in) and frees it, and its own compressed copy, before SPQR factorizes:
+/// held through the factorization they were 40 bytes per entry of the
+/// polish's peak (37 MB at 3e4 path segments).
+[[nodiscard]] bool SolveSquareQr(long long dim, std::vector<SparseEntry> ent,
                                  const std::vector<double>& rhs, std::vector<double>& solution);
 
 /// Column -> pattern entries of a model's Jacobian.
