@@ -119,8 +119,9 @@ void ExpectKkt(const LpModel& m, const LpBackend& lp, double tol = 1e-6) {
 }
 
 // A feasible, bounded random LP: x in [0, 10], rows a^T x <= b with b > 0,
-// five entries per column, some of them structural zeros.
-LpModel RandomLp(unsigned seed, int rows, int cols, double zero_share) {
+// per_column entries per column (five by default), some of them structural
+// zeros.
+LpModel RandomLp(unsigned seed, int rows, int cols, double zero_share, std::size_t per_column = 5) {
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   LpModel m;
@@ -129,7 +130,7 @@ LpModel RandomLp(unsigned seed, int rows, int cols, double zero_share) {
   m.col_start.push_back(0);
   for (int j = 0; j < cols; ++j) {
     std::vector<int> picked;
-    while (picked.size() < 5) {
+    while (picked.size() < per_column) {
       const int r = static_cast<int>(gen() % rows);
       if (std::find(picked.begin(), picked.end(), r) == picked.end())
         picked.push_back(r);
@@ -784,6 +785,22 @@ TEST(ClpBackendTest, BarrierLeavesABasis) {
   // The crossover basis is optimal for a dual simplex restart.
   ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal);
   EXPECT_EQ(lp->iterations(), 0);
+}
+
+// Random sparse bases fill in badly under LU. The backend starts CLP's
+// factorization areas at half CLP's size (kFactorizationAreaFactor in
+// clp_backend.cpp); on this LP the fill outgrows them and CLP grows its
+// area factor during the solve (0.5 -> 0.605 for the dual, seen with a
+// temporary print), which must still end at a KKT point. (A factor too
+// small to hold the basis itself, 0.1, crashed CLP only on LPs far larger
+// than a test's: the 3e4-segment path LP.)
+TEST(ClpBackendTest, FillHeavyBasisOutgrowsTheHalfAreas) {
+  const LpModel m = RandomLp(7, 1000, 1000, 0.0, 10);
+  for (LpAlgorithm a : {LpAlgorithm::kDual, LpAlgorithm::kPrimal}) {
+    auto lp = Loaded(m);
+    ASSERT_EQ(lp->Solve(Cold(a)), LpStatus::kOptimal) << lp->last_error();
+    ExpectKkt(m, *lp);
+  }
 }
 
 TEST(ClpBackendTest, RandomLpsSatisfyKkt) {
