@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <ostream>
 #include <set>
 
@@ -18,6 +19,12 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The run's place in its study (its combination index), +inf if the
+// record has none.
+double StudyIndex(const Record& r) {
+  return r.raw.contains("index") && r.raw["index"].is_number() ? r.raw["index"].get<double>() : kInf;
+}
 
 std::optional<double> OptNumber(const json& j, const char* key) {
   if (!j.contains(key) || j[key].is_null()) return std::nullopt;
@@ -97,6 +104,12 @@ std::vector<Record> LoadRecords(const std::vector<std::string>& files, std::vect
       }
     }
   }
+  // Study order: a study on several threads writes its lines as the runs
+  // finish, and the tables and figures must not depend on which finished
+  // first (the legends of docs/figures changed between two runs of
+  // make_figures.sh). Stable, so records without an index keep file order.
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Record& a, const Record& b) { return StudyIndex(a) < StudyIndex(b); });
   return out;
 }
 
@@ -145,8 +158,8 @@ std::vector<SummaryRow> Summarize(const std::vector<Record>& records, const std:
   std::map<std::string, double> label_order;
   for (std::size_t i = 0; i < records.size(); ++i) {
     const Record& r = records[i];
-    const double rank = r.raw.contains("index") && r.raw["index"].is_number() ? r.raw["index"].get<double>()
-                                                                              : 1e18 + static_cast<double>(i);
+    const double index = StudyIndex(r);
+    const double rank = std::isfinite(index) ? index : 1e18 + static_cast<double>(i);
     auto [it, fresh] = label_order.emplace(r.algorithm + "\n" + r.label, rank);
     if (!fresh) it->second = std::min(it->second, rank);
   }

@@ -34,6 +34,8 @@ struct Record {
 /// Reads and merges results files. A key present several times (overlapping
 /// shards, an error retried) keeps its last record. An incomplete last line
 /// is skipped with a note to `notes`; any other bad line throws StudyError.
+/// Records come back in study order (their run index; those without one
+/// last, in file order), not in the order the runs finished.
 [[nodiscard]] std::vector<Record> LoadRecords(const std::vector<std::string>& files,
                                               std::vector<std::string>* notes = nullptr);
 
@@ -69,7 +71,7 @@ struct SummaryRow {
 /// with `across_problems`, per algorithm x setting over every problem and
 /// start. Iterations, LP solves and times are over all runs of the group;
 /// objective and gap over its runs that ended feasible. Rows are ordered by
-/// problem (first appearance), algorithm, setting.
+/// problem (first appearance in `records`), algorithm, setting.
 [[nodiscard]] std::vector<SummaryRow> Summarize(const std::vector<Record>& records,
                                                 const std::map<std::string, double>& best,
                                                 bool across_problems = false);

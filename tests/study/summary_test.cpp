@@ -149,6 +149,28 @@ TEST(StudyProfile, CostTableFromRecords) {
   EXPECT_DOUBLE_EQ(study::Median({3, 1, 2, 10}), 2.5);
 }
 
+// A study on two threads writes its lines as the runs finish; the tables and
+// figures must come out in study order whatever that order was.
+TEST(StudySummary, RecordsComeBackInStudyOrder) {
+  auto line = [](const std::string& key, const std::string& index) {
+    return R"({"key":")" + key + R"(","problem":"P","algorithm":"dapa","label":")" + key + R"(",)" + index +
+           R"("start":"given","status":"stalled","feasible":true,"objective":1.0,"iterations":1,"lp_solves":1,"seconds":0.1,"max_violation":0})" +
+           "\n";
+  };
+  const std::string f = Write("order.jsonl", line("c", R"("index":2,)") + line("none", "") +
+                                                 line("a", R"("index":0,)") + line("b", R"("index":1,)"));
+  const auto records = study::LoadRecords({f});
+  ASSERT_EQ(records.size(), 4u);
+  EXPECT_EQ(records[0].key, "a");
+  EXPECT_EQ(records[1].key, "b");
+  EXPECT_EQ(records[2].key, "c");
+  EXPECT_EQ(records[3].key, "none");  // no index: after the indexed runs
+  const auto rows = study::Summarize(records, study::BestKnown(records));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].label, "a");
+  EXPECT_EQ(rows[2].label, "c");
+}
+
 TEST(StudyPlots, WithoutGnuplotTheScriptAndDataStay) {
   const std::string dir = testing::TempDir() + "/slp_study_plot";
   std::filesystem::remove_all(dir);
