@@ -53,7 +53,17 @@ bool SolveContext::Record(IterationRecord record, const EvaluatedPoint& x) {
 void SolveContext::OfferBest(const EvaluatedPoint& p) {
   if (!p.has_values || !model.IsFeasible(p)) return;
   if (!has_best || p.f <= best.f) {
-    best = p;
+    // Values only: the Jacobian is a point's largest part (10 entries per
+    // path segment, 11 MB at 1e5 segments, held through every later LP) and
+    // the best point is seldom used again; CertifiedBest and Finish evaluate
+    // its derivatives once more (the same values: the same x).
+    best.x = p.x;
+    best.f = p.f;
+    best.g = p.g;
+    best.gradient.clear();
+    best.jacobian.clear();
+    best.has_values = true;
+    best.has_derivatives = false;
     has_best = true;
   }
 }
@@ -247,6 +257,8 @@ Outcome CertifiedBest(SolveContext& ctx) {
                "the iterate stalled at an infeasible point; the best feasible point passes the "
                "KKT test",
                /*met=*/true};
+  if (!ctx.best.has_derivatives && !ctx.model.EvaluateDerivatives(ctx.best))
+    return {SolveStatus::kIterationLimit, ""};
   KktEstimate k = Certify(ctx, ctx.best, Outcome{});  // least squares
   if (!GoodCertificate(ctx, k) && ctx.options.trust_region.polish) {
     EvaluatedPoint p = ctx.best;

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "engine_internal.h"
 #include "lp_subproblem.h"
 #include "nlp_model.h"
 #include "slp/lp_backend.h"
@@ -153,6 +154,44 @@ TEST(LinearizedLp, PointIsClippedToTheBoxNotOnlyToTheBounds) {
       EXPECT_LE(point[j], hi[j]) << half_width;
     }
   }
+}
+
+// The best feasible point is kept with its values only: its Jacobian was
+// 11 MB at 1e5 path segments, held through every later LP. Better points
+// replace it, worse and infeasible ones do not.
+TEST(SolveContext, BestPointKeepsValuesNotDerivatives) {
+  SmallProblem p = testing::Disk();
+  internal::NlpModel model(p, {});
+  ASSERT_TRUE(model.error().empty()) << model.error();
+  const SolverOptions options;
+  auto backend = MakeClpBackend();
+  SolveResult result;
+  internal::SolveContext ctx(model, options, *backend, result);
+  const auto evaluated = [&](std::vector<double> at) {
+    internal::EvaluatedPoint q;
+    q.x = std::move(at);
+    EXPECT_TRUE(model.EvaluateValues(q));
+    EXPECT_TRUE(model.EvaluateDerivatives(q));
+    return q;
+  };
+  ctx.OfferBest(evaluated({0.6, 0.0}));
+  ASSERT_TRUE(ctx.has_best);
+  EXPECT_EQ(ctx.best.x, (std::vector<double>{0.6, 0.0}));
+  EXPECT_TRUE(ctx.best.has_values);
+  EXPECT_FALSE(ctx.best.has_derivatives);
+  EXPECT_TRUE(ctx.best.jacobian.empty());
+  EXPECT_EQ(ctx.best.g.size(), static_cast<std::size_t>(model.m()));
+  ctx.OfferBest(evaluated({0.2, 0.0}));  // feasible but worse (f = -x - y)
+  EXPECT_EQ(ctx.best.x[0], 0.6);
+  ctx.OfferBest(evaluated({2.0, 2.0}));  // better but outside the disk
+  EXPECT_EQ(ctx.best.x[0], 0.6);
+  ctx.OfferBest(evaluated({0.7, 0.1}));
+  EXPECT_EQ(ctx.best.x, (std::vector<double>{0.7, 0.1}));
+  // Its derivatives, evaluated again where they are needed, are the ones
+  // the point had.
+  internal::EvaluatedPoint again = ctx.best;
+  ASSERT_TRUE(model.EvaluateDerivatives(again));
+  EXPECT_EQ(again.jacobian, evaluated({0.7, 0.1}).jacobian);
 }
 
 TEST(Dapa, ConvergesToTangentPointOfCurvedRow) {
