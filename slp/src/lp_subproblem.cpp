@@ -63,11 +63,11 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
   const int total = lp.col_start[num_cols_];
   lp.row_index.assign(total, 0);
   lp.values.assign(total, 0.0);
-  entry_position_.assign(nnz, 0);
+  std::vector<int> entry_position(nnz, 0);  // pattern entry -> CSC position
   std::vector<int> fill(lp.col_start.begin(), lp.col_start.end() - 1);
   for (std::size_t k = 0; k < nnz; ++k) {
     const int pos = fill[pat.cols[k]]++;
-    entry_position_[k] = pos;
+    entry_position[k] = pos;
     lp.row_index[pos] = pat.rows[k];
     lp.values[pos] = p.jacobian[k];
   }
@@ -78,10 +78,15 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
   }
   nonlinear_entries_.clear();
   nonlinear_positions_.clear();
+  // Exact sizes: grown by push_back they kept up to twice their length.
+  std::size_t num_nonlinear = 0;
+  for (std::size_t k = 0; k < nnz; ++k) num_nonlinear += model_.row_is_linear(pat.rows[k]) ? 0 : 1;
+  nonlinear_entries_.reserve(num_nonlinear);
+  nonlinear_positions_.reserve(num_nonlinear);
   for (std::size_t k = 0; k < nnz; ++k) {
     if (!model_.row_is_linear(pat.rows[k])) {
       nonlinear_entries_.push_back(static_cast<int>(k));
-      nonlinear_positions_.push_back(entry_position_[k]);
+      nonlinear_positions_.push_back(entry_position[k]);
     }
   }
   value_buffer_.assign(nonlinear_entries_.size(), 0.0);

@@ -78,7 +78,6 @@ class LinearizedLp {
   LpBackend& backend_;
   bool elastic_;
   int num_cols_ = 0;
-  std::vector<int> entry_position_;     // pattern entry -> CSC position
   std::vector<int> nonlinear_entries_;  // pattern entries of nonlinear rows
   std::vector<int> nonlinear_positions_;
   std::vector<double> value_buffer_;
