@@ -10,7 +10,8 @@ namespace slp::internal {
 LinearizedLp::LinearizedLp(const NlpModel& model, LpBackend& backend, bool elastic)
     : model_(model), backend_(backend), elastic_(elastic) {}
 
-void LinearizedLp::ComputeRowBounds(const EvaluatedPoint& p, bool linear_rows) {
+void LinearizedLp::ComputeRowBounds(const EvaluatedPoint& p, std::span<const double> jacobian,
+                                    bool linear_rows) {
   const auto& start = model_.row_entry_start();
   const auto& entries = model_.row_entries();
   const auto& cols = model_.pattern().cols;
@@ -21,7 +22,7 @@ void LinearizedLp::ComputeRowBounds(const EvaluatedPoint& p, bool linear_rows) {
     long double jx = 0.0L;
     for (int e = start[i]; e < start[i + 1]; ++e) {
       const int k = entries[e];
-      jx += static_cast<long double>(p.jacobian[k]) * p.x[cols[k]];
+      jx += static_cast<long double>(jacobian[k]) * p.x[cols[k]];
     }
     const double c = static_cast<double>(static_cast<long double>(p.g[i]) - jx);
     row_lower_[i] = std::isfinite(model_.g_lower()[i]) ? model_.g_lower()[i] - c : -kInfinity;
@@ -93,8 +94,8 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
 
   row_lower_.assign(m, -kInfinity);
   row_upper_.assign(m, kInfinity);
-  ComputeRowBounds(p, /*linear_rows=*/true);
-  ComputeRowBounds(p, /*linear_rows=*/false);
+  ComputeRowBounds(p, p.jacobian, /*linear_rows=*/true);
+  ComputeRowBounds(p, p.jacobian, /*linear_rows=*/false);
   objective_.assign(num_cols_, 0.0);
   col_lower_.assign(num_cols_, 0.0);
   col_upper_.assign(num_cols_, kInfinity);
@@ -110,13 +111,15 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
   return backend_.Load(lp);
 }
 
-bool LinearizedLp::Relinearize(const EvaluatedPoint& p) {
+bool LinearizedLp::Relinearize(const EvaluatedPoint& p) { return Relinearize(p, p.jacobian); }
+
+bool LinearizedLp::Relinearize(const EvaluatedPoint& p, std::span<const double> jacobian) {
   for (std::size_t e = 0; e < nonlinear_entries_.size(); ++e)
-    value_buffer_[e] = p.jacobian[nonlinear_entries_[e]];
+    value_buffer_[e] = jacobian[nonlinear_entries_[e]];
   if (!value_buffer_.empty() &&
       !backend_.SetMatrixValues(nonlinear_positions_, value_buffer_))
     return false;
-  ComputeRowBounds(p, /*linear_rows=*/false);
+  ComputeRowBounds(p, jacobian, /*linear_rows=*/false);
   return backend_.SetRowBounds(row_lower_, row_upper_);
 }
 

@@ -30,6 +30,11 @@ class LinearizedLp {
   [[nodiscard]] bool Load(const EvaluatedPoint& p);
   /// Updates nonlinear-row coefficients and bounds to the linearisation at p.
   [[nodiscard]] bool Relinearize(const EvaluatedPoint& p);
+  /// The same with another Jacobian (values in structure order): the row
+  /// constants g(p) - J p from p's values, the coefficients from `jacobian`
+  /// (the second-order correction keeps J(x_k); passing it here spares a
+  /// copy of the point, 11 MB at 1e5 path segments, alive through the LP).
+  [[nodiscard]] bool Relinearize(const EvaluatedPoint& p, std::span<const double> jacobian);
   /// Sets the objective: weight * gradient on x, penalty on elastic columns.
   [[nodiscard]] bool SetObjective(std::span<const double> gradient,
                                   double weight, double penalty);
@@ -72,7 +77,7 @@ class LinearizedLp {
   [[nodiscard]] int num_columns() const { return num_cols_; }
 
  private:
-  void ComputeRowBounds(const EvaluatedPoint& p, bool linear_rows);
+  void ComputeRowBounds(const EvaluatedPoint& p, std::span<const double> jacobian, bool linear_rows);
 
   const NlpModel& model_;
   LpBackend& backend_;

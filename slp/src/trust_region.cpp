@@ -566,9 +566,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     const bool correct_creep = t.correct_slow_steps && ratio < t.grow_ratio && step >= 0.5 * radius;
     if (!second_order && (correct_rejected || correct_creep) && trial.has_values &&
         model.L1Violation(trial) > 0.0) {
-      EvaluatedPoint shifted = trial;
-      shifted.jacobian = x.jacobian;
-      if (lp.Relinearize(shifted) && lp.Solve(ctx.LpOptions()) == LpStatus::kOptimal) {
+      if (lp.Relinearize(trial, x.jacobian) && lp.Solve(ctx.LpOptions()) == LpStatus::kOptimal) {
         EvaluatedPoint corrected;
         corrected.x = lp.Point();
         if (model.EvaluateValues(corrected)) {

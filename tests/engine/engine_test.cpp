@@ -156,6 +156,80 @@ TEST(LinearizedLp, PointIsClippedToTheBoxNotOnlyToTheBounds) {
   }
 }
 
+// CLP, recording the last matrix values and row bounds it was given.
+class RecordingBackend final : public LpBackend {
+ public:
+  RecordingBackend() : real_(MakeClpBackend()) {}
+  bool Load(const LpModel& m) override { return real_->Load(m); }
+  bool SetObjective(std::span<const double> c) override { return real_->SetObjective(c); }
+  bool SetColumnBounds(std::span<const double> l, std::span<const double> u) override {
+    return real_->SetColumnBounds(l, u);
+  }
+  bool SetRowBounds(std::span<const double> l, std::span<const double> u) override {
+    row_lower.assign(l.begin(), l.end());
+    row_upper.assign(u.begin(), u.end());
+    return real_->SetRowBounds(l, u);
+  }
+  bool SetMatrixValues(std::span<const int> p, std::span<const double> v) override {
+    positions.assign(p.begin(), p.end());
+    values.assign(v.begin(), v.end());
+    return real_->SetMatrixValues(p, v);
+  }
+  LpStatus Solve(const LpSolveOptions& options) override { return real_->Solve(options); }
+  std::span<const double> primal() const override { return real_->primal(); }
+  std::span<const double> row_duals() const override { return real_->row_duals(); }
+  std::span<const double> reduced_costs() const override { return real_->reduced_costs(); }
+  double objective_value() const override { return real_->objective_value(); }
+  int iterations() const override { return real_->iterations(); }
+  LpBasis SaveBasis() const override { return real_->SaveBasis(); }
+  bool RestoreBasis(const LpBasis& b) override { return real_->RestoreBasis(b); }
+  const std::string& last_error() const override { return real_->last_error(); }
+  std::string name() const override { return "recording-" + real_->name(); }
+
+  std::vector<int> positions;
+  std::vector<double> values, row_lower, row_upper;
+
+ private:
+  std::unique_ptr<LpBackend> real_;
+};
+
+// The second-order correction's LP: coefficients J(x_k), row constants
+// from the trial point's values. Relinearize(trial, x.jacobian) must build
+// exactly the LP that relinearizing at a copy of trial carrying x's
+// Jacobian built (the copy it replaces).
+TEST(LinearizedLp, RelinearizeWithAnotherJacobianKeepsTheCoefficients) {
+  SmallProblem p = testing::Disk({0.5, 0.25});
+  internal::NlpModel model(p, {});
+  ASSERT_TRUE(model.error().empty()) << model.error();
+  internal::EvaluatedPoint x, trial;
+  x.x = {0.5, 0.25};
+  trial.x = {0.9, 0.7};  // outside the disk: g differs from its linearisation
+  for (internal::EvaluatedPoint* q : {&x, &trial}) {
+    ASSERT_TRUE(model.EvaluateValues(*q));
+    ASSERT_TRUE(model.EvaluateDerivatives(*q));
+  }
+  ASSERT_NE(x.jacobian, trial.jacobian);
+  RecordingBackend backend;
+  internal::LinearizedLp lp(model, backend, /*elastic=*/true);
+  ASSERT_TRUE(lp.Load(x));
+  internal::EvaluatedPoint shifted = trial;
+  shifted.jacobian = x.jacobian;
+  ASSERT_TRUE(lp.Relinearize(shifted));
+  const std::vector<int> positions = backend.positions;
+  const std::vector<double> values = backend.values, row_lower = backend.row_lower,
+                            row_upper = backend.row_upper;
+  ASSERT_FALSE(values.empty());
+  ASSERT_TRUE(lp.Relinearize(x));  // something else in between
+  ASSERT_TRUE(lp.Relinearize(trial, x.jacobian));
+  EXPECT_EQ(backend.positions, positions);
+  EXPECT_EQ(backend.values, values);
+  EXPECT_EQ(backend.row_lower, row_lower);
+  EXPECT_EQ(backend.row_upper, row_upper);
+  // And it is not the LP at the trial point itself.
+  ASSERT_TRUE(lp.Relinearize(trial));
+  EXPECT_NE(backend.values, values);
+}
+
 // The best feasible point is kept with its values only: its Jacobian was
 // 11 MB at 1e5 path segments, held through every later LP. Better points
 // replace it, worse and infeasible ones do not.
