@@ -28,6 +28,9 @@
 // change and RestoreBasis), and a matrix change drops the row copy and the
 // scale factors here (InvalidateMatrixCaches), so they are rebuilt.
 #include <atomic>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <cstdlib>
 #include <algorithm>
 #include <cmath>
@@ -208,6 +211,7 @@ class ClpBackend final : public LpBackend {
   LpStatus MapStatus();
   LpStatus SolveUnguarded(const LpSolveOptions& options);
   void DumpIfAsked();
+  static void ReturnFreedMemory();
 
   // A fresh object for every Load, so that no state of the previous model
   // (of other dimensions) can reach the next one.
@@ -681,6 +685,19 @@ LpStatus ClpBackend::Solve(const LpSolveOptions& options) {
   return status;
 }
 
+// Hands the heap pages CLP's kept state occupied back to the system. They
+// are free but resident, and what runs next (the polish's SPQR, whose large
+// blocks glibc always maps afresh) cannot reuse them: at 1e5 path segments
+// the solve's peak was CLP's freed state plus SPQR's. Measured on the 1e5
+// seed-1 benchmark: peak 626 -> 581 MB, the same course; the pages are
+// faulted in again by the next rebuilding LP (kept state only: LPs of
+// kKeepStateRows rows or more).
+void ClpBackend::ReturnFreedMemory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
 // Frees the work areas and factorization a solve kept (startFinishOptions
 // bit 1). CLP's deleteRim unscales the solution into the model arrays once
 // more: primal values and reduced costs come out the same, but the row duals
@@ -697,6 +714,7 @@ void ClpBackend::ReleaseWorkspace() {
     return true;
   });
   state_kept_ = state_reusable_ = false;
+  ReturnFreedMemory();
 }
 
 // ------------------------------------------------------------- basis
