@@ -90,22 +90,18 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
       nonlinear_positions_.push_back(entry_position[k]);
     }
   }
-  value_buffer_.assign(nonlinear_entries_.size(), 0.0);
 
   row_lower_.assign(m, -kInfinity);
   row_upper_.assign(m, kInfinity);
   ComputeRowBounds(p, p.jacobian, /*linear_rows=*/true);
   ComputeRowBounds(p, p.jacobian, /*linear_rows=*/false);
-  objective_.assign(num_cols_, 0.0);
-  col_lower_.assign(num_cols_, 0.0);
-  col_upper_.assign(num_cols_, kInfinity);
-  for (int j = 0; j < n; ++j) {
-    col_lower_[j] = model_.x_lower()[j];
-    col_upper_[j] = model_.x_upper()[j];
-  }
-  lp.objective = objective_;
-  lp.col_lower = col_lower_;
-  lp.col_upper = col_upper_;
+  box_lower_ = model_.x_lower();
+  box_upper_ = model_.x_upper();
+  lp.objective.assign(num_cols_, 0.0);
+  lp.col_lower.assign(num_cols_, 0.0);
+  lp.col_upper.assign(num_cols_, kInfinity);
+  std::copy(box_lower_.begin(), box_lower_.end(), lp.col_lower.begin());
+  std::copy(box_upper_.begin(), box_upper_.end(), lp.col_upper.begin());
   lp.row_lower = row_lower_;
   lp.row_upper = row_upper_;
   return backend_.Load(lp);
@@ -114,11 +110,14 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
 bool LinearizedLp::Relinearize(const EvaluatedPoint& p) { return Relinearize(p, p.jacobian); }
 
 bool LinearizedLp::Relinearize(const EvaluatedPoint& p, std::span<const double> jacobian) {
-  for (std::size_t e = 0; e < nonlinear_entries_.size(); ++e)
-    value_buffer_[e] = jacobian[nonlinear_entries_[e]];
-  if (!value_buffer_.empty() &&
-      !backend_.SetMatrixValues(nonlinear_positions_, value_buffer_))
-    return false;
+  {
+    // Gathered per call and freed before the LP is solved: kept, it was one
+    // double per nonlinear Jacobian entry through every solve.
+    std::vector<double> values(nonlinear_entries_.size());
+    for (std::size_t e = 0; e < nonlinear_entries_.size(); ++e)
+      values[e] = jacobian[nonlinear_entries_[e]];
+    if (!values.empty() && !backend_.SetMatrixValues(nonlinear_positions_, values)) return false;
+  }
   ComputeRowBounds(p, jacobian, /*linear_rows=*/false);
   return backend_.SetRowBounds(row_lower_, row_upper_);
 }
@@ -126,17 +125,21 @@ bool LinearizedLp::Relinearize(const EvaluatedPoint& p, std::span<const double> 
 bool LinearizedLp::SetObjective(std::span<const double> gradient, double weight,
                                 double penalty) {
   const int n = model_.n();
-  for (int j = 0; j < n; ++j) objective_[j] = weight * gradient[j];
-  for (int c = n; c < num_cols_; ++c) objective_[c] = penalty;
-  return backend_.SetObjective(objective_);
+  // Built per call (as the column bounds below): the backend keeps its own
+  // copy, and a kept one here was a double per column through every LP.
+  std::vector<double> objective(num_cols_, penalty);
+  for (int j = 0; j < n; ++j) objective[j] = weight * gradient[j];
+  return backend_.SetObjective(objective);
 }
 
 bool LinearizedLp::SetBox(std::span<const double> lower, std::span<const double> upper) {
-  for (int j = 0; j < model_.n(); ++j) {
-    col_lower_[j] = lower[j];
-    col_upper_[j] = upper[j];
-  }
-  return backend_.SetColumnBounds(col_lower_, col_upper_);
+  const int n = model_.n();
+  box_lower_.assign(lower.begin(), lower.begin() + n);
+  box_upper_.assign(upper.begin(), upper.begin() + n);
+  std::vector<double> col_lower(num_cols_, 0.0), col_upper(num_cols_, kInfinity);
+  std::copy(box_lower_.begin(), box_lower_.end(), col_lower.begin());
+  std::copy(box_upper_.begin(), box_upper_.end(), col_upper.begin());
+  return backend_.SetColumnBounds(col_lower, col_upper);
 }
 
 bool LinearizedLp::CrashBasis(const EvaluatedPoint& p) {
@@ -198,8 +201,8 @@ std::vector<double> LinearizedLp::Point() const {
   const std::span<const double> v = x();
   std::vector<double> point(v.begin(), v.end());
   for (int j = 0; j < model_.n(); ++j) {
-    if (col_lower_[j] <= col_upper_[j])
-      point[j] = std::min(std::max(point[j], col_lower_[j]), col_upper_[j]);
+    if (box_lower_[j] <= box_upper_[j])
+      point[j] = std::min(std::max(point[j], box_lower_[j]), box_upper_[j]);
   }
   model_.ProjectOnBounds(point);
   return point;

@@ -85,9 +85,8 @@ class LinearizedLp {
   int num_cols_ = 0;
   std::vector<int> nonlinear_entries_;  // pattern entries of nonlinear rows
   std::vector<int> nonlinear_positions_;
-  std::vector<double> value_buffer_;
   std::vector<double> row_lower_, row_upper_;
-  std::vector<double> objective_, col_lower_, col_upper_;
+  std::vector<double> box_lower_, box_upper_;  // x part of the column bounds
   std::vector<int> elastic_row_;        // per elastic column: its row
   double seconds_ = 0.0;
   int solves_ = 0;
