@@ -42,12 +42,19 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   // validation paths: MAP at 1e-9 + 4e-17 on (39)).
   o.feasibility.absolute = problem.row_form() == slp::path::RowForm::kPaper ? 1e-9 : 0.9e-9;
   o.feasibility.relative = 0.0;
-  const int m = problem.num_segments();
-  o.map.initial_bounds.upper.assign(2 * m + 1, s.step_bound_tau);
-  o.map.initial_bounds.lower.assign(2 * m + 1, s.step_bound_tau);
-  for (int i = 1; i <= m; ++i) {
-    o.map.initial_bounds.upper[problem.segment_time_index(i)] = s.step_bound_T;
-    o.map.initial_bounds.lower[problem.segment_time_index(i)] = s.step_bound_T;
+  // MAP's per-variable step bounds, for MAP only: two doubles per variable
+  // held through the solve (3.2 MB at 1e5 segments). Invalid ones still go
+  // in, whatever the algorithm, so that the options check reports them.
+  const bool bounds_valid = s.step_bound_T > 0.0 && s.step_bound_tau > 0.0 &&
+                            std::isfinite(s.step_bound_T) && std::isfinite(s.step_bound_tau);
+  if (s.algorithm == Algorithm::kMap || !bounds_valid) {
+    const int m = problem.num_segments();
+    o.map.initial_bounds.upper.assign(2 * m + 1, s.step_bound_tau);
+    o.map.initial_bounds.lower.assign(2 * m + 1, s.step_bound_tau);
+    for (int i = 1; i <= m; ++i) {
+      o.map.initial_bounds.upper[problem.segment_time_index(i)] = s.step_bound_T;
+      o.map.initial_bounds.lower[problem.segment_time_index(i)] = s.step_bound_T;
+    }
   }
   o.map.halving = slp::HalvingPolicy::kViolatedRows;
   // Trust region: times are seconds; start with a box of a second.
