@@ -78,21 +78,14 @@ TEST(Map, ConvergesToTangentPointOfCurvedRow) {
   EXPECT_LE(r.kkt.stationarity, 1e-4);
 }
 
-// CLP, but every primal value on a column bound is reported `leak` beyond
-// it, as CLP may do within its primal tolerance (seen: 3.2e-6 in scaled
-// space on a path problem).
-class LeakyBackend final : public LpBackend {
+// CLP behind a shell that forwards every call: the test backends below
+// override only what they change.
+class ForwardingBackend : public LpBackend {
  public:
-  explicit LeakyBackend(double leak) : real_(MakeClpBackend()), leak_(leak) {}
-  bool Load(const LpModel& m) override {
-    lower_ = m.col_lower;
-    upper_ = m.col_upper;
-    return real_->Load(m);
-  }
+  ForwardingBackend() : real_(MakeClpBackend()) {}
+  bool Load(const LpModel& m) override { return real_->Load(m); }
   bool SetObjective(std::span<const double> c) override { return real_->SetObjective(c); }
   bool SetColumnBounds(std::span<const double> l, std::span<const double> u) override {
-    lower_.assign(l.begin(), l.end());
-    upper_.assign(u.begin(), u.end());
     return real_->SetColumnBounds(l, u);
   }
   bool SetRowBounds(std::span<const double> l, std::span<const double> u) override {
@@ -101,9 +94,40 @@ class LeakyBackend final : public LpBackend {
   bool SetMatrixValues(std::span<const int> p, std::span<const double> v) override {
     return real_->SetMatrixValues(p, v);
   }
+  LpStatus Solve(const LpSolveOptions& options) override { return real_->Solve(options); }
+  std::span<const double> primal() const override { return real_->primal(); }
+  std::span<const double> row_duals() const override { return real_->row_duals(); }
+  std::span<const double> reduced_costs() const override { return real_->reduced_costs(); }
+  double objective_value() const override { return real_->objective_value(); }
+  int iterations() const override { return real_->iterations(); }
+  LpBasis SaveBasis() const override { return real_->SaveBasis(); }
+  bool RestoreBasis(const LpBasis& b) override { return real_->RestoreBasis(b); }
+  const std::string& last_error() const override { return real_->last_error(); }
+  std::string name() const override { return "forwarding-" + real_->name(); }
+
+ private:
+  std::unique_ptr<LpBackend> real_;
+};
+
+// CLP, but every primal value on a column bound is reported `leak` beyond
+// it, as CLP may do within its primal tolerance (seen: 3.2e-6 in scaled
+// space on a path problem).
+class LeakyBackend final : public ForwardingBackend {
+ public:
+  explicit LeakyBackend(double leak) : leak_(leak) {}
+  bool Load(const LpModel& m) override {
+    lower_ = m.col_lower;
+    upper_ = m.col_upper;
+    return ForwardingBackend::Load(m);
+  }
+  bool SetColumnBounds(std::span<const double> l, std::span<const double> u) override {
+    lower_.assign(l.begin(), l.end());
+    upper_.assign(u.begin(), u.end());
+    return ForwardingBackend::SetColumnBounds(l, u);
+  }
   LpStatus Solve(const LpSolveOptions& options) override {
-    const LpStatus status = real_->Solve(options);
-    const auto x = real_->primal();
+    const LpStatus status = ForwardingBackend::Solve(options);
+    const auto x = ForwardingBackend::primal();
     primal_.assign(x.begin(), x.end());
     for (std::size_t j = 0; j < primal_.size(); ++j) {
       if (primal_[j] <= lower_[j]) primal_[j] = lower_[j] - leak_;
@@ -112,17 +136,9 @@ class LeakyBackend final : public LpBackend {
     return status;
   }
   std::span<const double> primal() const override { return primal_; }
-  std::span<const double> row_duals() const override { return real_->row_duals(); }
-  std::span<const double> reduced_costs() const override { return real_->reduced_costs(); }
-  double objective_value() const override { return real_->objective_value(); }
-  int iterations() const override { return real_->iterations(); }
-  LpBasis SaveBasis() const override { return real_->SaveBasis(); }
-  bool RestoreBasis(const LpBasis& b) override { return real_->RestoreBasis(b); }
-  const std::string& last_error() const override { return real_->last_error(); }
-  std::string name() const override { return "leaky-" + real_->name(); }
+  std::string name() const override { return "leaky-clp"; }
 
  private:
-  std::unique_ptr<LpBackend> real_;
   double leak_;
   std::vector<double> lower_, upper_, primal_;
 };
@@ -157,40 +173,21 @@ TEST(LinearizedLp, PointIsClippedToTheBoxNotOnlyToTheBounds) {
 }
 
 // CLP, recording the last matrix values and row bounds it was given.
-class RecordingBackend final : public LpBackend {
+class RecordingBackend final : public ForwardingBackend {
  public:
-  RecordingBackend() : real_(MakeClpBackend()) {}
-  bool Load(const LpModel& m) override { return real_->Load(m); }
-  bool SetObjective(std::span<const double> c) override { return real_->SetObjective(c); }
-  bool SetColumnBounds(std::span<const double> l, std::span<const double> u) override {
-    return real_->SetColumnBounds(l, u);
-  }
   bool SetRowBounds(std::span<const double> l, std::span<const double> u) override {
     row_lower.assign(l.begin(), l.end());
     row_upper.assign(u.begin(), u.end());
-    return real_->SetRowBounds(l, u);
+    return ForwardingBackend::SetRowBounds(l, u);
   }
   bool SetMatrixValues(std::span<const int> p, std::span<const double> v) override {
     positions.assign(p.begin(), p.end());
     values.assign(v.begin(), v.end());
-    return real_->SetMatrixValues(p, v);
+    return ForwardingBackend::SetMatrixValues(p, v);
   }
-  LpStatus Solve(const LpSolveOptions& options) override { return real_->Solve(options); }
-  std::span<const double> primal() const override { return real_->primal(); }
-  std::span<const double> row_duals() const override { return real_->row_duals(); }
-  std::span<const double> reduced_costs() const override { return real_->reduced_costs(); }
-  double objective_value() const override { return real_->objective_value(); }
-  int iterations() const override { return real_->iterations(); }
-  LpBasis SaveBasis() const override { return real_->SaveBasis(); }
-  bool RestoreBasis(const LpBasis& b) override { return real_->RestoreBasis(b); }
-  const std::string& last_error() const override { return real_->last_error(); }
-  std::string name() const override { return "recording-" + real_->name(); }
 
   std::vector<int> positions;
   std::vector<double> values, row_lower, row_upper;
-
- private:
-  std::unique_ptr<LpBackend> real_;
 };
 
 // The second-order correction's LP: coefficients J(x_k), row constants
