@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "../support/forwarding_backend.h"
 #include "engine_internal.h"
 #include "lp_subproblem.h"
 #include "nlp_model.h"
@@ -78,56 +79,26 @@ TEST(Map, ConvergesToTangentPointOfCurvedRow) {
   EXPECT_LE(r.kkt.stationarity, 1e-4);
 }
 
-// CLP behind a shell that forwards every call: the test backends below
-// override only what they change.
-class ForwardingBackend : public LpBackend {
- public:
-  ForwardingBackend() : real_(MakeClpBackend()) {}
-  bool Load(const LpModel& m) override { return real_->Load(m); }
-  bool SetObjective(std::span<const double> c) override { return real_->SetObjective(c); }
-  bool SetColumnBounds(std::span<const double> l, std::span<const double> u) override {
-    return real_->SetColumnBounds(l, u);
-  }
-  bool SetRowBounds(std::span<const double> l, std::span<const double> u) override {
-    return real_->SetRowBounds(l, u);
-  }
-  bool SetMatrixValues(std::span<const int> p, std::span<const double> v) override {
-    return real_->SetMatrixValues(p, v);
-  }
-  LpStatus Solve(const LpSolveOptions& options) override { return real_->Solve(options); }
-  std::span<const double> primal() const override { return real_->primal(); }
-  std::span<const double> row_duals() const override { return real_->row_duals(); }
-  std::span<const double> reduced_costs() const override { return real_->reduced_costs(); }
-  double objective_value() const override { return real_->objective_value(); }
-  int iterations() const override { return real_->iterations(); }
-  LpBasis SaveBasis() const override { return real_->SaveBasis(); }
-  bool RestoreBasis(const LpBasis& b) override { return real_->RestoreBasis(b); }
-  const std::string& last_error() const override { return real_->last_error(); }
-  std::string name() const override { return "forwarding-" + real_->name(); }
-
- private:
-  std::unique_ptr<LpBackend> real_;
-};
 
 // CLP, but every primal value on a column bound is reported `leak` beyond
 // it, as CLP may do within its primal tolerance (seen: 3.2e-6 in scaled
 // space on a path problem).
-class LeakyBackend final : public ForwardingBackend {
+class LeakyBackend final : public testing::ForwardingBackend {
  public:
   explicit LeakyBackend(double leak) : leak_(leak) {}
   bool Load(const LpModel& m) override {
     lower_ = m.col_lower;
     upper_ = m.col_upper;
-    return ForwardingBackend::Load(m);
+    return testing::ForwardingBackend::Load(m);
   }
   bool SetColumnBounds(std::span<const double> l, std::span<const double> u) override {
     lower_.assign(l.begin(), l.end());
     upper_.assign(u.begin(), u.end());
-    return ForwardingBackend::SetColumnBounds(l, u);
+    return testing::ForwardingBackend::SetColumnBounds(l, u);
   }
   LpStatus Solve(const LpSolveOptions& options) override {
-    const LpStatus status = ForwardingBackend::Solve(options);
-    const auto x = ForwardingBackend::primal();
+    const LpStatus status = testing::ForwardingBackend::Solve(options);
+    const auto x = testing::ForwardingBackend::primal();
     primal_.assign(x.begin(), x.end());
     for (std::size_t j = 0; j < primal_.size(); ++j) {
       if (primal_[j] <= lower_[j]) primal_[j] = lower_[j] - leak_;
@@ -173,17 +144,17 @@ TEST(LinearizedLp, PointIsClippedToTheBoxNotOnlyToTheBounds) {
 }
 
 // CLP, recording the last matrix values and row bounds it was given.
-class RecordingBackend final : public ForwardingBackend {
+class RecordingBackend final : public testing::ForwardingBackend {
  public:
   bool SetRowBounds(std::span<const double> l, std::span<const double> u) override {
     row_lower.assign(l.begin(), l.end());
     row_upper.assign(u.begin(), u.end());
-    return ForwardingBackend::SetRowBounds(l, u);
+    return testing::ForwardingBackend::SetRowBounds(l, u);
   }
   bool SetMatrixValues(std::span<const int> p, std::span<const double> v) override {
     positions.assign(p.begin(), p.end());
     values.assign(v.begin(), v.end());
-    return ForwardingBackend::SetMatrixValues(p, v);
+    return testing::ForwardingBackend::SetMatrixValues(p, v);
   }
 
   std::vector<int> positions;

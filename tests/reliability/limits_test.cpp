@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "plan.h"
+#include "../support/forwarding_backend.h"
 #include "slp/lp_backend.h"
 #include "slp/path/generator.h"
 #include "slp/path/path_io.h"
@@ -72,29 +73,19 @@ TEST(Limits, TinyTimeLimitReturnsBestFeasiblePoint) {
 
 // Wraps CLP; the k-th Solve() (1-based) fails by returning kError or by
 // throwing.
-class FailingBackend final : public slp::LpBackend {
+class FailingBackend final : public slp::testing::ForwardingBackend {
  public:
   enum class Mode { kError, kThrow, kThrowNonStd, kLoadFails };
   /// persistent: every Solve() from the k-th on fails, not only the k-th.
   FailingBackend(int fail_at, Mode mode, bool persistent = false)
-      : real_(slp::MakeClpBackend()), fail_at_(fail_at), mode_(mode), persistent_(persistent) {}
+      : fail_at_(fail_at), mode_(mode), persistent_(persistent) {}
 
   bool Load(const slp::LpModel& model) override {
     if (mode_ == Mode::kLoadFails) {
       error_ = "injected load failure";
       return false;
     }
-    return real_->Load(model);
-  }
-  bool SetObjective(std::span<const double> c) override { return real_->SetObjective(c); }
-  bool SetColumnBounds(std::span<const double> l, std::span<const double> u) override {
-    return real_->SetColumnBounds(l, u);
-  }
-  bool SetRowBounds(std::span<const double> l, std::span<const double> u) override {
-    return real_->SetRowBounds(l, u);
-  }
-  bool SetMatrixValues(std::span<const int> p, std::span<const double> v) override {
-    return real_->SetMatrixValues(p, v);
+    return ForwardingBackend::Load(model);
   }
   slp::LpStatus Solve(const slp::LpSolveOptions& options) override {
     ++solves_;
@@ -109,22 +100,16 @@ class FailingBackend final : public slp::LpBackend {
         case Mode::kLoadFails: break;
       }
     }
-    return real_->Solve(options);
+    return ForwardingBackend::Solve(options);
   }
-  std::span<const double> primal() const override { return real_->primal(); }
-  std::span<const double> row_duals() const override { return real_->row_duals(); }
-  std::span<const double> reduced_costs() const override { return real_->reduced_costs(); }
-  double objective_value() const override { return real_->objective_value(); }
-  int iterations() const override { return real_->iterations(); }
-  slp::LpBasis SaveBasis() const override { return real_->SaveBasis(); }
-  bool RestoreBasis(const slp::LpBasis& b) override { return real_->RestoreBasis(b); }
-  const std::string& last_error() const override { return failed_ ? error_ : real_->last_error(); }
-  std::string name() const override { return "failing-" + real_->name(); }
+  const std::string& last_error() const override {
+    return failed_ ? error_ : ForwardingBackend::last_error();
+  }
+  std::string name() const override { return "failing-clp"; }
 
   bool failed() const { return failed_; }
 
  private:
-  std::unique_ptr<slp::LpBackend> real_;
   int fail_at_;
   Mode mode_;
   bool persistent_;
