@@ -299,7 +299,10 @@ Outcome RunAlgorithm(SolveContext& ctx, EvaluatedPoint& x) {
         return done;
       }
       x = ctx.best;
-      out = RunTrustRegion(ctx, x, /*phase1=*/false);
+      // The best point keeps no derivatives; CertifiedBest evaluated them,
+      // unless that failed (then no restart: its LP needs them).
+      if (x.has_derivatives || ctx.model.EvaluateDerivatives(x))
+        out = RunTrustRegion(ctx, x, /*phase1=*/false);
     }
     return out;
   }
