@@ -633,6 +633,9 @@ class StartedProblem final : public slp::Problem {
     return inner_.jacobian_values(x, v);
   }
   bool reset(std::span<double> x) const override { return inner_.reset(x); }
+  bool leave_local_minimum(std::span<double> x) const override {
+    return inner_.leave_local_minimum(x);
+  }
   std::string name() const override { return inner_.name(); }
   std::string variable_name(int j) const override { return inner_.variable_name(j); }
   std::string constraint_name(int i) const override { return inner_.constraint_name(i); }

@@ -181,6 +181,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.restart_from_best = ParseBool(k, v);
        }},
+      {{"tr_escapes"},
+       "trust region: solves from a better branch the problem offers after converging (default 2)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.max_local_minimum_escapes = ParseInt(k, v);
+       }},
       {{"tr_second_order"},
        "trust region: EQP step on problems with only linear rows, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

@@ -277,6 +277,57 @@ Outcome CertifiedBest(SolveContext& ctx) {
   return done;
 }
 
+// After the trust region converged at x (outcome out): the problem's
+// leave_local_minimum hook may move x onto another branch of a feasible
+// set that a local method cannot cross (the path problem: a short segment
+// on its slow branch, 3.6e-4 above the optimum on a 1000-segment path). A
+// feasible point with a lower f is recorded as an iteration and solved
+// from; if that solve does not converge, x and out are the first KKT
+// point again. Returns true if the solve from the moved point converged.
+bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
+  const SolverOptions& o = ctx.options;
+  if (ctx.TimeUp() || ctx.next_iteration > o.termination.max_iterations || !x.has_values) return false;
+  EvaluatedPoint other;
+  other.x = x.x;
+  bool moved = false;
+  try {
+    moved = ctx.model.problem().leave_local_minimum(other.x);
+  } catch (const std::exception&) {
+    return false;  // a hook that throws offers nothing
+  }
+  if (!moved || other.x.size() != x.x.size() || !ctx.model.EvaluateValues(other) ||
+      !ctx.model.IsFeasible(other) || !(other.f < x.f - 1e-12 * (1.0 + std::abs(x.f))) ||
+      !ctx.model.EvaluateDerivatives(other))
+    return false;
+  IterationRecord rec;
+  rec.iteration = ctx.next_iteration++;
+  rec.objective = rec.objective_after_reset = other.f;
+  rec.accepted = true;
+  rec.feasible = true;
+  rec.max_violation = ctx.model.MaxViolation(other);
+  rec.step_norm = InfNormDiff(other.x, x.x);
+  rec.note = "left a local minimum (problem hook)";
+  ++ctx.result.local_minima_left;
+  if (!ctx.Record(rec, other)) return false;
+  // The first KKT point, kept in case the solve from the other branch ends
+  // without one (then its lower but uncertified best point is dropped).
+  EvaluatedPoint first = x, first_best = ctx.best;
+  const bool first_has_best = ctx.has_best;
+  Outcome first_out = out;
+  ctx.OfferBest(other);
+  x = std::move(other);
+  Outcome again = RunTrustRegion(ctx, x, /*phase1=*/false);
+  if (again.status == SolveStatus::kConverged) {
+    out = std::move(again);
+    return true;
+  }
+  x = std::move(first);
+  out = std::move(first_out);
+  ctx.best = std::move(first_best);
+  ctx.has_best = first_has_best;
+  return false;
+}
+
 Outcome RunAlgorithm(SolveContext& ctx, EvaluatedPoint& x) {
   const SolverOptions& o = ctx.options;
   if (o.algorithm == Algorithm::kTrustRegion) {
@@ -303,6 +354,11 @@ Outcome RunAlgorithm(SolveContext& ctx, EvaluatedPoint& x) {
       // unless that failed (then no restart: its LP needs them).
       if (x.has_derivatives || ctx.model.EvaluateDerivatives(x))
         out = RunTrustRegion(ctx, x, /*phase1=*/false);
+    }
+    for (int escape = 0; escape < o.trust_region.max_local_minimum_escapes &&
+                         out.status == SolveStatus::kConverged;
+         ++escape) {
+      if (!LeaveLocalMinimum(ctx, x, out)) break;
     }
     return out;
   }

@@ -88,6 +88,8 @@ std::string SolverOptions::Validate() const {
   c.Positive("trust_region.min_radius", t.min_radius);
   c.Require(t.min_radius <= t.initial_radius && t.initial_radius <= t.max_radius,
             "trust_region: need min_radius <= initial_radius <= max_radius");
+  c.Require(t.max_local_minimum_escapes >= 0,
+            "trust_region.max_local_minimum_escapes must be >= 0");
   c.Positive("trust_region.initial_penalty", t.initial_penalty);
   c.Positive("trust_region.max_penalty", t.max_penalty);
   c.Require(t.initial_penalty <= t.max_penalty,

@@ -37,6 +37,8 @@ std::string SolveResult::FullReport() const {
   if (resets_applied + resets_rejected > 0)
     s << "  resets:           " << resets_applied << " applied, "
       << resets_rejected << " rejected\n";
+  if (local_minima_left > 0)
+    s << "  local minima left: " << local_minima_left << "\n";
   s << "  time:             " << Format("%.6f", solve_seconds) << " s (LP "
     << Format("%.6f", lp_seconds) << " s, evaluation "
     << Format("%.6f", evaluation_seconds) << " s)\n";

@@ -25,6 +25,7 @@ class SmallProblem : public Problem {
   std::vector<bool> linear;
   bool linear_objective = false;
   std::function<bool(std::span<double>)> reset_fn;
+  std::function<bool(std::span<double>)> leave_fn;  ///< leave_local_minimum
   std::function<bool(std::span<const double>)> domain;  ///< false = eval fails
   std::vector<bool> open_lower;  ///< lower_bound_is_open(j); empty = none
 
@@ -75,6 +76,9 @@ class SmallProblem : public Problem {
     return EvalStatus::kOk;
   }
   bool reset(std::span<double> x) const override { return reset_fn ? reset_fn(x) : false; }
+  bool leave_local_minimum(std::span<double> x) const override {
+    return leave_fn ? leave_fn(x) : false;
+  }
 };
 
 /// min -x - y  s.t.  x^2 + y^2 <= 1, -2 <= x, y <= 2: optimum on the curved

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <span>
+#include <stdexcept>
+#include <string>
 
 #include "slp/solver.h"
 #include "test_problems.h"
@@ -257,6 +260,92 @@ TEST(TrustRegion, RecordsPenaltyAndRadius) {
     EXPECT_GT(r.history[k].max_step_bound, 0.0);
     EXPECT_EQ(r.history[k].iteration, static_cast<int>(k));
   }
+}
+
+// min x s.t. (x - 2)^2 >= 1 on [0, 10]: the feasible set is [0, 1] and
+// [3, 10]; from 5 a local method stops at the local minimum 3.
+SmallProblem TwoBranches() {
+  SmallProblem p;
+  p.n = 1;
+  p.xl = {0.0};
+  p.xu = {10.0};
+  p.x0 = {5.0};
+  p.f = [](std::span<const double> x) { return x[0]; };
+  p.df = [](std::span<const double>, std::span<double> d) { d[0] = 1.0; };
+  p.linear_objective = true;
+  p.g = {[](std::span<const double> x) { return (x[0] - 2.0) * (x[0] - 2.0); }};
+  p.dg = {[](std::span<const double> x, std::span<double> d) { d[0] = 2.0 * (x[0] - 2.0); }};
+  p.gl = {1.0};
+  p.gu = {1e30};
+  return p;
+}
+
+TEST(TrustRegion, StopsAtTheLocalMinimumOfItsBranch) {
+  SmallProblem p = TwoBranches();
+  const SolveResult r = Solve(p, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, 3.0, 1e-8);
+  EXPECT_EQ(r.local_minima_left, 0);
+}
+
+TEST(TrustRegion, LeavesALocalMinimumThroughTheProblemHook) {
+  SmallProblem p = TwoBranches();
+  int calls = 0;
+  p.leave_fn = [&calls](std::span<double> x) {
+    ++calls;
+    if (x[0] <= 2.0) return false;  // already on the lower branch
+    x[0] = 0.5;
+    return true;
+  };
+  const SolveResult r = Solve(p, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, 0.0, 1e-8);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_EQ(r.local_minima_left, 1);
+  EXPECT_EQ(calls, 2);  // the second call, at 0, offers nothing
+  bool recorded = false;
+  for (const IterationRecord& rec : r.history)
+    recorded = recorded || rec.note.find("left a local minimum") != std::string::npos;
+  EXPECT_TRUE(recorded);
+  EXPECT_NE(r.FullReport().find("local minima left"), std::string::npos);
+}
+
+TEST(TrustRegion, HookPointsThatAreInfeasibleOrWorseAreIgnored) {
+  for (double offered : {2.0, 7.0, 3.0}) {  // infeasible, higher f, same f
+    SmallProblem p = TwoBranches();
+    p.leave_fn = [offered](std::span<double> x) {
+      x[0] = offered;
+      return true;
+    };
+    const SolveResult r = Solve(p, Tr());
+    EXPECT_EQ(r.status, SolveStatus::kConverged) << offered;
+    EXPECT_NEAR(r.objective, 3.0, 1e-8) << offered;
+    EXPECT_EQ(r.local_minima_left, 0) << offered;
+  }
+  SmallProblem throws = TwoBranches();
+  throws.leave_fn = [](std::span<double>) -> bool { throw std::runtime_error("hook"); };
+  const SolveResult r = Solve(throws, Tr());
+  EXPECT_EQ(r.status, SolveStatus::kConverged);
+  EXPECT_NEAR(r.objective, 3.0, 1e-8);
+}
+
+TEST(TrustRegion, NoEscapesWhenTurnedOffAndNegativeCountIsInvalid) {
+  SmallProblem p = TwoBranches();
+  int calls = 0;
+  p.leave_fn = [&calls](std::span<double> x) {
+    ++calls;
+    x[0] = 0.5;
+    return true;
+  };
+  SolverOptions o = Tr();
+  o.trust_region.max_local_minimum_escapes = 0;
+  const SolveResult r = Solve(p, o);
+  EXPECT_NEAR(r.objective, 3.0, 1e-8);
+  EXPECT_EQ(calls, 0);
+  o.trust_region.max_local_minimum_escapes = -1;
+  const SolveResult bad = Solve(p, o);
+  EXPECT_EQ(bad.status, SolveStatus::kInvalidOptions);
+  EXPECT_NE(bad.message.find("max_local_minimum_escapes"), std::string::npos);
 }
 
 }  // namespace

@@ -217,6 +217,9 @@ class FiniteDifferenceProblem final : public Problem {
     return fd_.Jacobian(x, values);
   }
   bool reset(std::span<double> x) const override { return inner_.reset(x); }
+  bool leave_local_minimum(std::span<double> x) const override {
+    return inner_.leave_local_minimum(x);
+  }
   [[nodiscard]] std::string name() const override { return inner_.name(); }
   [[nodiscard]] std::string variable_name(int j) const override {
     return inner_.variable_name(j);

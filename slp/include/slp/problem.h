@@ -112,6 +112,20 @@ class Problem {
     return false;
   }
 
+  // ---- leaving a local minimum -------------------------------------------
+  /// Called by the trust-region method when it has converged to a KKT point
+  /// x (TrustRegionOptions::max_local_minimum_escapes). A problem that knows
+  /// where its feasible set falls apart into branches may move x onto
+  /// another branch and return true. The engine takes the moved point only
+  /// if it evaluates, is feasible and has a lower objective, and then solves
+  /// again from it; if that solve does not converge, the first KKT point is
+  /// returned. The path problem moves short segments off their slow branch
+  /// (slp::path::PathProblem::JumpToFastBranches).
+  virtual bool leave_local_minimum(std::span<double> x) const {
+    (void)x;
+    return false;
+  }
+
   // ---- naming (optional, for logs) ----------------------------------------
   [[nodiscard]] virtual std::string name() const { return "problem"; }
   [[nodiscard]] virtual std::string variable_name(int j) const {
