@@ -74,6 +74,7 @@ PlanSettings SettingsFrom(const SolveArgs& a) {
   s.no_stall_polish = a.no_stall_polish;
   s.no_lp_polish_multipliers = a.no_lp_polish_multipliers;
   s.no_partial_polish = a.no_partial_polish;
+  s.no_branch_jumps = a.no_branch_jumps;
   if (a.max_iterations < 1) throw std::invalid_argument("--max-iterations must be >= 1");
   s.max_iterations = a.max_iterations;
   if (!(a.time_limit > 0.0)) throw std::invalid_argument("--time-limit must be positive");

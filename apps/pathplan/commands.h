@@ -28,6 +28,7 @@ struct SolveArgs {
   bool no_stall_polish = false;       ///< --no-stall-polish
   bool no_lp_polish_multipliers = false;  ///< --no-lp-polish-multipliers
   bool no_partial_polish = false;         ///< --no-partial-polish
+  bool no_branch_jumps = false;           ///< --no-branch-jumps
   int max_iterations = 500;
   double time_limit = kDefaultTimeLimit;
   std::vector<double> start;  ///< Empty or {T, TAU}: overrides the file's start.

@@ -76,6 +76,7 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   o.trust_region.polish_once_f_stops = !s.no_stall_polish;
   o.trust_region.polish_lp_multipliers = !s.no_lp_polish_multipliers;
   o.trust_region.partial_polish = !s.no_partial_polish;
+  if (s.no_branch_jumps) o.trust_region.max_local_minimum_escapes = 0;
   return o;
 }
 

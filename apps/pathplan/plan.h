@@ -57,6 +57,10 @@ struct PlanSettings {
   /// TR: a blocked early polish is not finished on the corners that did not
   /// block it (TrustRegionOptions::partial_polish, on by default).
   bool no_partial_polish = false;
+  /// TR: after converging, no jump of short segments off their slow branch
+  /// and no second solve from there (PathProblem::leave_local_minimum;
+  /// TrustRegionOptions::max_local_minimum_escapes = 0).
+  bool no_branch_jumps = false;
   int max_iterations = 500;          ///< Iteration limit.
   double time_limit = kDefaultTimeLimit;  ///< Wall seconds.
   bool record_points = false;        ///< Keep every iterate in the history.

@@ -550,7 +550,128 @@ Schedule PathProblem::FeasibleStart() const {
       build(scale);
     }
   }
+  // The repair above slows a short segment down to its neighbour's time,
+  // which can put it on the slow branch of its blends (see
+  // JumpToFastBranches); on the 1e5-segment seed-1 path nine such segments
+  // stayed there to the end, 7e-6 above Ipopt's ET.
+  (void)JumpToFastBranches(x, kTarget);
   return ToSchedule(x);
+}
+
+int PathProblem::JumpToFastBranches(std::span<double> x, double max_ratio) const {
+  if (x.size() != static_cast<std::size_t>(num_variables())) {
+    throw std::invalid_argument("PathProblem::JumpToFastBranches: expected " +
+                                std::to_string(num_variables()) + " values, got " +
+                                std::to_string(x.size()));
+  }
+  int moved = 0;
+  WindowScratch scratch;
+  for (int i = 0; i < m_; ++i) {
+    for (int width = 1; width <= kMaxJumpWidth && i + width <= m_; ++width) {
+      if (JumpWindow(x, i, width, max_ratio, scratch)) {
+        ++moved;
+        break;
+      }
+    }
+  }
+  return moved;
+}
+
+double PathProblem::TauCap(std::span<const double> x, int j) const {
+  if (j == 0) return x[0] / k_;
+  if (j == m_) return x[m_ - 1] / k_;
+  return std::min(x[j - 1], x[j]) / k_;
+}
+
+bool PathProblem::BlendWithin(std::span<const double> x, int j, double max_ratio) const {
+  double linear = 0.0, angular = 0.0;
+  BlendAccelerations(x, j, linear, angular);
+  return linear <= max_ratio * ka_ && angular <= max_ratio * kalpha_;
+}
+
+bool PathProblem::JumpWindow(std::span<double> x, int first, int width, double max_ratio,
+                             WindowScratch& scratch) const {
+  // Candidate factors s < 1 for the window's times: a geometric grid from
+  // the lowest factor the lower bounds allow up to 1, plus the factors at
+  // which an end segment's speed (linear or angular) equals its outer
+  // neighbour's, where the end blend needs the least time.
+  constexpr int kGrid = 32;
+  constexpr int kBisections = 60;
+  const int last = first + width - 1;
+  std::vector<double>& now = scratch.times;
+  std::vector<double>& tau = scratch.taus;
+  now.assign(x.begin() + first, x.begin() + last + 1);
+  tau.assign(x.begin() + m_ + first, x.begin() + m_ + last + 2);
+  double lowest = 0.0;
+  for (int k = first; k <= last; ++k) {
+    if (!(time_lower_[k] > 0.0)) return false;
+    lowest = std::max(lowest, time_lower_[k] / x[k]);
+  }
+  if (!(lowest < 1.0 - 1e-6)) return false;
+  // Only the window's times and the blends at and inside its ends change;
+  // their tau go to their caps, the most time the blends may have.
+  const auto feasible_at = [&](double factor) {
+    for (int k = first; k <= last; ++k) x[k] = factor * now[k - first];
+    for (int j = first; j <= last + 1; ++j) x[m_ + j] = TauCap(x, j);
+    for (int j = first; j <= last + 1; ++j)
+      if (!BlendWithin(x, j, max_ratio)) return false;
+    return true;
+  };
+  std::vector<double>& candidates = scratch.candidates;
+  candidates.clear();
+  const double step = std::pow(1.0 / lowest, 1.0 / kGrid);
+  double factor = lowest;
+  for (int k = 0; k < kGrid; ++k, factor *= step) candidates.push_back(factor);
+  const auto speed_match = [&](double length, double time, double outer_length,
+                               double outer_time) {
+    if (outer_length > 0.0 && time > 0.0) {
+      const double match = length * outer_time / (outer_length * time);
+      if (match > lowest && match < 1.0) candidates.push_back(match);
+    }
+  };
+  if (first > 0) {
+    speed_match(length_[first], now.front(), length_[first - 1], x[first - 1]);
+    speed_match(angle_[first], now.front(), angle_[first - 1], x[first - 1]);
+  }
+  if (last + 1 < m_) {
+    speed_match(length_[last], now.back(), length_[last + 1], x[last + 1]);
+    speed_match(angle_[last], now.back(), angle_[last + 1], x[last + 1]);
+  }
+  std::sort(candidates.begin(), candidates.end());
+  // The lowest feasible candidate, and whether an infeasible one lies
+  // between it and the current times: only then is it another branch (a
+  // lower time connected to the current one is the optimizer's to find).
+  std::size_t lowest_feasible = candidates.size();
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    if (feasible_at(candidates[k])) {
+      lowest_feasible = k;
+      break;
+    }
+  bool gap = false;
+  for (std::size_t k = lowest_feasible + 1; k < candidates.size() && !gap; ++k)
+    gap = !feasible_at(candidates[k]);
+  if (!gap) {
+    std::copy(now.begin(), now.end(), x.begin() + first);
+    std::copy(tau.begin(), tau.end(), x.begin() + m_ + first);
+    return false;
+  }
+  // Down to the edge of that branch (the lower bounds, or an infeasible
+  // factor below it).
+  double feasible = candidates[lowest_feasible];
+  if (lowest_feasible > 0) {
+    double infeasible = candidates[lowest_feasible - 1];
+    for (int b = 0; b < kBisections; ++b) {
+      const double mid = 0.5 * (infeasible + feasible);
+      if (mid <= infeasible || mid >= feasible) break;
+      (feasible_at(mid) ? feasible : infeasible) = mid;
+    }
+  }
+  (void)feasible_at(feasible);
+  return true;
+}
+
+bool PathProblem::leave_local_minimum(std::span<double> x) const {
+  return JumpToFastBranches(x, 1.0) > 0;
 }
 
 double PathProblem::MaxRelativeViolation(std::span<const double> x,

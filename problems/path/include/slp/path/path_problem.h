@@ -122,6 +122,9 @@ class PathProblem : public slp::Problem {
   /// tau_j = min(T_j, T_{j+1})/K. Returns true if any tau changed. From a
   /// feasible point this only lengthens blends, so the point stays feasible.
   bool reset(std::span<double> x) const override;
+  /// JumpToFastBranches(x, 1): true if some segment moved to a faster
+  /// branch (the engine then checks the point and solves again from it).
+  bool leave_local_minimum(std::span<double> x) const override;
   [[nodiscard]] std::string name() const override;
   /// "T1".."Tm", "tau0".."taum".
   [[nodiscard]] std::string variable_name(int j) const override;
@@ -165,11 +168,36 @@ class PathProblem : public slp::Problem {
   [[nodiscard]] std::vector<double> FromSchedule(const Schedule& s) const;
 
   /// A strictly feasible schedule: T_i at its lower bound (floored at
-  /// 1e-9 s), tau_j = min(T_j, T_{j+1})/K, then T and tau scaled together by
-  /// 1.25^k (accelerations fall like 1/s^2) for the least k that leaves every
-  /// blend at or below 99 % of its acceleration limits. Rows (19), (20) and
-  /// some velocity bounds may hold with equality; they are linear.
+  /// 1e-9 s) and tau_j = min(T_j, T_{j+1})/K; then, corner by corner, a
+  /// blend over 99 % of its acceleration limits raises the shorter of its
+  /// two times to a common time that brings it to 99 % (sweeps until no
+  /// blend is over); if some blend still is, T and tau scaled together by
+  /// the least power of 1.25 that leaves every blend at or below 99 %
+  /// (accelerations fall like 1/s^2); last JumpToFastBranches(x, 0.99),
+  /// since raising a short segment to its neighbour's time can leave it on
+  /// its slow branch. Rows (19), (20) and some velocity bounds may hold
+  /// with equality; they are linear.
   [[nodiscard]] Schedule FeasibleStart() const;
+
+  /// The feasible set is not connected in T_i alone. Slowing a short
+  /// segment between two faster ones first raises the velocity change of
+  /// its blends faster than it lengthens them (tau_j <= T_i/K), then the
+  /// other way round: with its neighbours fixed, T_i can be feasible near
+  /// the neighbours' speed (the fast branch) and again only well above it
+  /// (the slow branch), with infeasible times between. Every local method
+  /// stays on the branch it starts on, and a short run of such segments
+  /// can sit on its slow branch as one. For each segment i in turn (its
+  /// neighbours as they are then) and windows i, i..i+1, i..i+2: if
+  /// scaling the window's times by one factor s < 1, with the tau of the
+  /// blends at and inside the window at their caps (19)/(20), is feasible
+  /// for some s and an infeasible s lies between that one and 1, the
+  /// window moves to the lowest s of that lower branch (found by
+  /// bisection) and those tau to their caps; blends at most max_ratio of
+  /// their acceleration limits count as feasible. The first window that
+  /// moves ends segment i's turn. Returns the number of windows moved;
+  /// all other values are left exactly as they were. Tries about 36
+  /// factors per window (a geometric grid and the speed-matching ones).
+  int JumpToFastBranches(std::span<double> x, double max_ratio) const;
 
   /// The largest violation of any bound or row, each relative to its
   /// natural scale, form-independent: T_i >= L_i as (L_i - T_i)/L_i;
@@ -187,6 +215,20 @@ class PathProblem : public slp::Problem {
   void RatioJacobian(const double* t, const double* tau, std::span<double> values) const;
   // Accelerations of blend j (0..m) at schedule x, with velocities from the
   // stored segment vectors (accurate when v^{j+1} ~ v^j).
+  // JumpToFastBranches: windows of up to this many consecutive segments
+  // move together (a short run on its slow branch moves as one).
+  static constexpr int kMaxJumpWidth = 3;
+  struct WindowScratch {  // reused buffers, no allocation per window
+    std::vector<double> times, taus, candidates;
+  };
+  // Moves T of segments first..first+width-1 by one factor to the lowest
+  // point of a disconnected lower branch, if there is one (true).
+  bool JumpWindow(std::span<double> x, int first, int width, double max_ratio,
+                  WindowScratch& scratch) const;
+  // The largest tau_j that (19)/(20) allow at x.
+  double TauCap(std::span<const double> x, int j) const;
+  // Both accelerations of blend j at most max_ratio of their limits.
+  bool BlendWithin(std::span<const double> x, int j, double max_ratio) const;
   void BlendAccelerations(std::span<const double> x, int j, double& linear,
                           double& angular) const;
 

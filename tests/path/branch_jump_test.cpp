@@ -1,0 +1,131 @@
+// The feasible set of the path problem is not connected in one segment's
+// time: a short segment between slower ones is feasible near their speed
+// (the fast branch) and again only far above it (the slow branch).
+// PathProblem::JumpToFastBranches moves such segments, FeasibleStart ends
+// with it, and the trust region asks for it after converging
+// (Problem::leave_local_minimum).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "slp/path/generator.h"
+#include "slp/path/path_problem.h"
+#include "slp/solver.h"
+
+namespace slp::path {
+namespace {
+
+using Eigen::Vector3d;
+
+// 50, 5 and 50 cm along x, no rotation, K_v = 40 cm/s, K_a = 20 cm/s^2.
+PathSpec LongShortLong() {
+  PathSpec s;
+  s.name = "long-short-long";
+  s.positions = {Vector3d(0, 0, 0), Vector3d(50, 0, 0), Vector3d(55, 0, 0),
+                 Vector3d(105, 0, 0)};
+  s.axes = {Vector3d::UnitZ(), Vector3d::UnitZ(), Vector3d::UnitZ()};
+  s.angles = {0.0, 0.0, 0.0};
+  s.limits = {40.0, 20.0, 1.0, 1.0};
+  return s;
+}
+
+// T = 3, 3, 3 with every tau at its cap 3/4: feasible (blend 1 changes the
+// speed from 50/3 to 5/3 over 1.5 s, 10 cm/s^2). The short segment is on
+// its slow branch: at T_2 = 1 the change 35/3 over 0.5 s is 23.3 cm/s^2,
+// over the limit, while near T_2 = 0.3 (the neighbours' speed) it is 0.
+std::vector<double> SlowMiddle() { return {3.0, 3.0, 3.0, 0.75, 0.75, 0.75, 0.75}; }
+
+TEST(BranchJump, MovesAShortSegmentOffItsSlowBranch) {
+  const PathProblem problem(LongShortLong());
+  std::vector<double> x = SlowMiddle();
+  ASSERT_EQ(problem.MaxRelativeViolation(x), 0.0);
+  EXPECT_EQ(problem.JumpToFastBranches(x, 1.0), 1);
+  // The lower edge of the fast branch: 2 (5/t - 50/3) / t = 20, i.e.
+  // 20 t^2 + (100/3) t - 10 = 0.
+  const double edge = (-100.0 / 3.0 + std::sqrt(10000.0 / 9.0 + 800.0)) / 40.0;
+  EXPECT_NEAR(x[1], edge, 1e-9);
+  EXPECT_EQ(x[0], 3.0);  // the long segments are connected to lower times
+  EXPECT_EQ(x[2], 3.0);
+  EXPECT_NEAR(x[4], edge / 4.0, 1e-12);  // blends 1 and 2 at their caps
+  EXPECT_NEAR(x[5], edge / 4.0, 1e-12);
+  EXPECT_EQ(x[3], 0.75);  // blends away from the segment as they were
+  EXPECT_EQ(x[6], 0.75);
+  EXPECT_EQ(problem.MaxRelativeViolation(x), 0.0);
+  // At the edge there is no other branch below.
+  EXPECT_EQ(problem.JumpToFastBranches(x, 1.0), 0);
+  const std::vector<double> before = x;
+  EXPECT_EQ(problem.JumpToFastBranches(x, 1.0), 0);
+  EXPECT_EQ(x, before);
+}
+
+TEST(BranchJump, TighterRatioKeepsTheBlendsBelowIt) {
+  const PathProblem problem(LongShortLong());
+  std::vector<double> x = SlowMiddle();
+  EXPECT_EQ(problem.JumpToFastBranches(x, 0.9), 1);
+  EXPECT_EQ(problem.MaxRelativeViolation(x), 0.0);
+  // 2 (5/t - 50/3) / t = 18 at the edge.
+  const double edge = (-100.0 / 3.0 + std::sqrt(10000.0 / 9.0 + 720.0)) / 36.0;
+  EXPECT_NEAR(x[1], edge, 1e-9);
+}
+
+TEST(BranchJump, WrongSizeIsAClearError) {
+  const PathProblem problem(LongShortLong());
+  std::vector<double> x(3, 1.0);
+  EXPECT_THROW((void)problem.JumpToFastBranches(x, 1.0), std::invalid_argument);
+}
+
+// From the slow-branch start the trust region converges on that branch;
+// the problem hook moves the short segment and the second solve ends far
+// lower. Turned off, the first KKT point is the answer.
+TEST(BranchJump, TrustRegionLeavesTheSlowBranch) {
+  PathSpec spec = LongShortLong();
+  spec.initial = Schedule{{3.0, 3.0, 3.0}, {0.75, 0.75, 0.75, 0.75}};
+  const PathProblem problem(spec, RowForm::kRatio);
+  SolverOptions o;
+  o.algorithm = Algorithm::kTrustRegion;
+  o.trust_region.max_local_minimum_escapes = 0;
+  const SolveResult stay = Solve(problem, o);
+  ASSERT_EQ(stay.status, SolveStatus::kConverged) << stay.FullReport();
+  EXPECT_EQ(stay.local_minima_left, 0);
+  o.trust_region.max_local_minimum_escapes = 2;
+  const SolveResult leave = Solve(problem, o);
+  ASSERT_EQ(leave.status, SolveStatus::kConverged) << leave.FullReport();
+  EXPECT_TRUE(leave.feasible);
+  EXPECT_EQ(leave.local_minima_left, 1) << leave.FullReport();
+  EXPECT_LT(leave.objective, stay.objective - 0.5)
+      << leave.objective << " against " << stay.objective;
+  EXPECT_LT(leave.x[1], 0.5);  // the short segment on its fast branch
+  // The same optimum as from the engine's own start (FeasibleStart jumps).
+  const PathProblem fresh(LongShortLong(), RowForm::kRatio);
+  const SolveResult from_start = Solve(fresh, o);
+  ASSERT_EQ(from_start.status, SolveStatus::kConverged);
+  EXPECT_NEAR(leave.objective, from_start.objective, 1e-7 * from_start.objective);
+}
+
+// The 1000-segment path of seed 60: segment 547 (index 546) sits on its slow branch
+// in the course of the solve (T 1.4954 s; 0.4089 s on its fast branch).
+// Ipopt (3.11, MUMPS, tol 1e-10, exact Hessian) stays there too: ET
+// 3055.879633 s. Leaving it gives 3054.793135 s (measured, sixteenth
+// session), 3.6e-4 lower.
+TEST(BranchJump, RandomPathOfSeed60EndsBelowIpopt) {
+  const PathProblem problem(GenerateRandomPath(1000, 60), RowForm::kRatio);
+  SolverOptions o;
+  o.algorithm = Algorithm::kTrustRegion;
+  o.termination.max_iterations = 500;
+  const SolveResult r = Solve(problem, o);
+  ASSERT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_TRUE(r.feasible);
+  EXPECT_GE(r.local_minima_left, 1);
+  EXPECT_LT(r.objective, 3054.80) << r.FullReport();
+  EXPECT_LE(problem.MaxRelativeViolation(r.x), 1e-12);
+  // Without the hook the solve stays where Ipopt stays.
+  o.trust_region.max_local_minimum_escapes = 0;
+  const SolveResult stay = Solve(problem, o);
+  ASSERT_EQ(stay.status, SolveStatus::kConverged);
+  EXPECT_GT(stay.objective, 3055.0) << stay.FullReport();
+}
+
+}  // namespace
+}  // namespace slp::path
