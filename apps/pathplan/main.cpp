@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   s->add_flag("--no-partial-polish", solve.no_partial_polish,
               "Trust region: a blocked early Newton polish is dropped, not finished on the corners that did not block it");
   s->add_flag("--no-branch-jumps", solve.no_branch_jumps,
-              "Trust region: after converging, do not move short segments off their slow branch and solve again");
+              "Do not move short segments off their slow branch, neither in the start nor (trust region) after converging");
   s->add_option("--max-iterations", solve.max_iterations, "Iteration limit")->default_val(500);
   s->add_option("--time-limit", solve.time_limit, "Wall-time limit, s")->default_val(pathplan::kDefaultTimeLimit);
   s->add_option("--start", solve.start, "Start from T,TAU for every segment and blend (may be infeasible)")

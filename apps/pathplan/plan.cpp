@@ -83,6 +83,7 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
 PlanOutcome Plan(const slp::path::PathSpec& spec, const PlanSettings& settings,
                  std::vector<slp::IterationObserver*> observers) {
   slp::path::PathProblem problem(spec, RowFormOf(settings));
+  problem.set_branch_jumps(!settings.no_branch_jumps);
   slp::SolverOptions options = MakeOptions(problem, settings);
   options.observers = std::move(observers);
   PlanOutcome out;

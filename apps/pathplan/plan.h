@@ -57,8 +57,8 @@ struct PlanSettings {
   /// TR: a blocked early polish is not finished on the corners that did not
   /// block it (TrustRegionOptions::partial_polish, on by default).
   bool no_partial_polish = false;
-  /// TR: after converging, no jump of short segments off their slow branch
-  /// and no second solve from there (PathProblem::leave_local_minimum;
+  /// No jumps of short segments off their slow branch, neither in the start
+  /// nor after converging (PathProblem::set_branch_jumps(false);
   /// TrustRegionOptions::max_local_minimum_escapes = 0).
   bool no_branch_jumps = false;
   int max_iterations = 500;          ///< Iteration limit.

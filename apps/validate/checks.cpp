@@ -236,6 +236,7 @@ CaseResult SolveAndCheck(const slp::path::PathSpec& spec, slp::Algorithm algorit
   out.status = r.status;
   out.solve_seconds = r.solve_seconds;
   out.iterations = r.iterations;
+  out.objective = r.objective;
   out.message = r.message;
   const int n = 2 * spec.num_segments() + 1;
   if (static_cast<int>(r.x.size()) != n || !r.feasible) {

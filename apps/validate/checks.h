@@ -68,6 +68,7 @@ struct CaseResult {
   bool rotations_commute = false;
   double solve_seconds = 0.0;
   int iterations = 0;
+  double objective = 0.0;  ///< ET of the returned schedule (s); 0 if none.
   std::string message;  ///< The solver's message.
 };
 

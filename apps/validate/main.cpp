@@ -229,8 +229,11 @@ int main(int argc, char** argv) {
         local[alg].Add(c);
         if (verbose) {
           std::lock_guard<std::mutex> lock(mutex);
+          char et[32];
+          std::snprintf(et, sizeof et, "%.12g", c.objective);
           std::cout << "RUN " << label << " " << slp::ToString(alg) << " "
-                    << slp::ToString(c.status) << " it " << c.iterations << " viol "
+                    << slp::ToString(c.status) << " it " << c.iterations << " ET "
+                    << et << " viol "
                     << c.model_violation << ": " << c.message << "\n";
         }
         if (c.failure != validate::FailureKind::kNone) {

@@ -277,16 +277,48 @@ Outcome CertifiedBest(SolveContext& ctx) {
   return done;
 }
 
-// After the trust region converged at x (outcome out): the problem's
-// leave_local_minimum hook may move x onto another branch of a feasible
-// set that a local method cannot cross (the path problem: a short segment
-// on its slow branch, 3.6e-4 above the optimum on a 1000-segment path). A
-// feasible point with a lower f is recorded as an iteration and solved
-// from; if that solve does not converge, x and out are the first KKT
-// point again. Returns true if the solve from the moved point converged.
+// The point a solve that ended with outcome `out` returns (Finish's rule:
+// the final iterate unless it is infeasible or the best feasible point is
+// lower), if that point passes the KKT test: the cheap certificates, else
+// after a Newton polish. Then x is that point and out carries its
+// certificate, and the result is true.
+bool CertifiedEnd(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
+  if (out.status != SolveStatus::kConverged || !out.stop_rule_met) return false;
+  const bool x_feasible = x.has_values && ctx.model.IsFeasible(x);
+  EvaluatedPoint p = (ctx.has_best && (!x_feasible || ctx.best.f < x.f)) ? ctx.best : x;
+  if (!p.has_values || !ctx.model.IsFeasible(p)) return false;
+  if (!p.has_derivatives && !ctx.model.EvaluateDerivatives(p)) return false;
+  KktEstimate k = Certify(ctx, p, out);
+  if (!GoodCertificate(ctx, k) && ctx.options.trust_region.polish) {
+    EvaluatedPoint q = p;
+    KktEstimate polished;
+    if (PolishKkt(ctx.model, q, k, PolishOptions{}, &polished) && GoodCertificate(ctx, polished) &&
+        ctx.model.IsFeasible(q) && q.f <= p.f) {
+      ctx.OfferBest(q);
+      p = std::move(q);
+      k = std::move(polished);
+    }
+  }
+  if (!GoodCertificate(ctx, k)) return false;
+  out.kkt = std::move(k);
+  out.kkt_x = p.x;
+  x = std::move(p);
+  return true;
+}
+
+// After the trust region stopped at x by its stop rule (outcome out): the
+// problem's leave_local_minimum hook may move x onto another branch of a
+// feasible set that a local method cannot cross (the path problem: a
+// short segment on its slow branch, 3.6e-4 above the optimum on a
+// 1000-segment path). A feasible point with a lower f is recorded as an
+// iteration and solved from; that solve is kept only if the point it ends
+// at passes the KKT test, else x, out and the best point are the first
+// ones again. Returns true if the second solve was kept.
 bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   const SolverOptions& o = ctx.options;
-  if (ctx.TimeUp() || ctx.next_iteration > o.termination.max_iterations || !x.has_values) return false;
+  if (ctx.TimeUp() || ctx.next_iteration > o.termination.max_iterations || !x.has_values ||
+      !ctx.model.IsFeasible(x))
+    return false;
   EvaluatedPoint other;
   other.x = x.x;
   bool moved = false;
@@ -309,18 +341,20 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   rec.note = "left a local minimum (problem hook)";
   ++ctx.result.local_minima_left;
   if (!ctx.Record(rec, other)) return false;
-  // The first KKT point, kept in case the solve from the other branch ends
-  // without one (then its lower but uncertified best point is dropped).
+  // The first point, kept in case the solve from the other branch ends
+  // without a certificate (then its lower but uncertified points are
+  // dropped: a certified answer is worth more than a lower guess).
   EvaluatedPoint first = x, first_best = ctx.best;
   const bool first_has_best = ctx.has_best;
   Outcome first_out = out;
   ctx.OfferBest(other);
   x = std::move(other);
   Outcome again = RunTrustRegion(ctx, x, /*phase1=*/false);
-  if (again.status == SolveStatus::kConverged) {
+  if (CertifiedEnd(ctx, x, again)) {
     out = std::move(again);
     return true;
   }
+  --ctx.result.local_minima_left;
   x = std::move(first);
   out = std::move(first_out);
   ctx.best = std::move(first_best);

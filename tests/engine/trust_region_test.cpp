@@ -329,6 +329,26 @@ TEST(TrustRegion, HookPointsThatAreInfeasibleOrWorseAreIgnored) {
   EXPECT_NEAR(r.objective, 3.0, 1e-8);
 }
 
+// The solve from the offered point is kept only if it ends certified:
+// here the iteration limit leaves it no iteration, so the first KKT point
+// is returned, converged, as if the hook had not been asked.
+TEST(TrustRegion, UncertifiedSecondSolveGivesBackTheFirstPoint) {
+  SmallProblem p = TwoBranches();
+  const SolveResult plain = Solve(p, Tr());
+  ASSERT_EQ(plain.status, SolveStatus::kConverged);
+  p.leave_fn = [](std::span<double> x) {
+    x[0] = 0.5;
+    return true;
+  };
+  SolverOptions o = Tr();
+  o.termination.max_iterations = plain.iterations + 1;  // room for the jump only
+  const SolveResult r = Solve(p, o);
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, 3.0, 1e-8);
+  EXPECT_EQ(r.local_minima_left, 0);
+  EXPECT_EQ(r.history.back().note, "left a local minimum (problem hook)");
+}
+
 TEST(TrustRegion, NoEscapesWhenTurnedOffAndNegativeCountIsInvalid) {
   SmallProblem p = TwoBranches();
   int calls = 0;

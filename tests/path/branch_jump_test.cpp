@@ -97,6 +97,16 @@ TEST(BranchJump, TrustRegionLeavesTheSlowBranch) {
   EXPECT_LT(leave.objective, stay.objective - 0.5)
       << leave.objective << " against " << stay.objective;
   EXPECT_LT(leave.x[1], 0.5);  // the short segment on its fast branch
+  // Turned off in the problem, the hook offers nothing.
+  PathProblem off(spec, RowForm::kRatio);
+  off.set_branch_jumps(false);
+  EXPECT_FALSE(off.branch_jumps());
+  const SolveResult off_result = Solve(off, o);
+  EXPECT_EQ(off_result.local_minima_left, 0);
+  EXPECT_NEAR(off_result.objective, stay.objective, 1e-9 * stay.objective);
+  std::vector<double> slow = SlowMiddle();
+  EXPECT_FALSE(off.leave_local_minimum(slow));
+  EXPECT_EQ(slow, SlowMiddle());
   // The same optimum as from the engine's own start (FeasibleStart jumps).
   const PathProblem fresh(LongShortLong(), RowForm::kRatio);
   const SolveResult from_start = Solve(fresh, o);

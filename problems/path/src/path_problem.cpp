@@ -554,7 +554,7 @@ Schedule PathProblem::FeasibleStart() const {
   // which can put it on the slow branch of its blends (see
   // JumpToFastBranches); on the 1e5-segment seed-1 path nine such segments
   // stayed there to the end, 7e-6 above Ipopt's ET.
-  (void)JumpToFastBranches(x, kTarget);
+  if (branch_jumps_) (void)JumpToFastBranches(x, kTarget);
   return ToSchedule(x);
 }
 
@@ -671,7 +671,7 @@ bool PathProblem::JumpWindow(std::span<double> x, int first, int width, double m
 }
 
 bool PathProblem::leave_local_minimum(std::span<double> x) const {
-  return JumpToFastBranches(x, 1.0) > 0;
+  return branch_jumps_ && JumpToFastBranches(x, 1.0) > 0;
 }
 
 double PathProblem::MaxRelativeViolation(std::span<const double> x,

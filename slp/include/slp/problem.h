@@ -113,14 +113,14 @@ class Problem {
   }
 
   // ---- leaving a local minimum -------------------------------------------
-  /// Called by the trust-region method when it has converged to a KKT point
-  /// x (TrustRegionOptions::max_local_minimum_escapes). A problem that knows
+  /// Called by the trust-region method when its stop rule holds at x
+  /// (TrustRegionOptions::max_local_minimum_escapes). A problem that knows
   /// where its feasible set falls apart into branches may move x onto
   /// another branch and return true. The engine takes the moved point only
   /// if it evaluates, is feasible and has a lower objective, and then solves
-  /// again from it; if that solve does not converge, the first KKT point is
-  /// returned. The path problem moves short segments off their slow branch
-  /// (slp::path::PathProblem::JumpToFastBranches).
+  /// again from it; if that solve does not end at a point that passes the
+  /// KKT test, the first point is returned. The path problem moves short
+  /// segments off their slow branch (slp::path::PathProblem::JumpToFastBranches).
   virtual bool leave_local_minimum(std::span<double> x) const {
     (void)x;
     return false;

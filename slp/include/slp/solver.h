@@ -248,11 +248,13 @@ struct TrustRegionOptions {
   /// Not when that point is the start itself (the run would replay), nor
   /// when it already passes the KKT test (it is returned, converged).
   bool restart_from_best = true;
-  /// After converging to a KKT point, ask the problem up to this many
-  /// times for a point on another branch of its feasible set
+  /// After the stop rule holds, ask the problem up to this many times for
+  /// a point on another branch of its feasible set
   /// (Problem::leave_local_minimum) and, when it offers a feasible one with
   /// a lower objective, solve again from there (the iteration and time
-  /// limits are shared). 0 turns this off.
+  /// limits are shared). That solve is kept only if the point it ends at
+  /// passes the KKT test; otherwise the first point is returned as if the
+  /// hook had not been asked. 0 turns this off.
   int max_local_minimum_escapes = 2;
   /// When the LP step (and its second-order correction) is rejected, try
   /// 1/2 and then 1/4 of the LP step before shrinking the radius and
@@ -400,8 +402,9 @@ struct SolveResult {
   int contractions = 0;           ///< DAPA contractions in total.
   int resets_applied = 0;         ///< Resets that moved the point.
   int resets_rejected = 0;        ///< Resets rejected as infeasible.
-  int local_minima_left = 0;      ///< Converged points the problem moved to
-                                  ///< a better branch (leave_local_minimum).
+  int local_minima_left = 0;      ///< Points the problem moved to a better
+                                  ///< branch (leave_local_minimum) whose
+                                  ///< second solve was kept (certified).
   double solve_seconds = 0.0;     ///< Wall time of Solve().
   double lp_seconds = 0.0;        ///< Of which in the LP backend.
   double evaluation_seconds = 0.0;///< Of which in problem evaluations.

@@ -122,8 +122,9 @@ class PathProblem : public slp::Problem {
   /// tau_j = min(T_j, T_{j+1})/K. Returns true if any tau changed. From a
   /// feasible point this only lengthens blends, so the point stays feasible.
   bool reset(std::span<double> x) const override;
-  /// JumpToFastBranches(x, 1): true if some segment moved to a faster
-  /// branch (the engine then checks the point and solves again from it).
+  /// JumpToFastBranches(x, 1) unless set_branch_jumps(false): true if some
+  /// segment moved to a faster branch (the engine then checks the point and
+  /// solves again from it).
   bool leave_local_minimum(std::span<double> x) const override;
   [[nodiscard]] std::string name() const override;
   /// "T1".."Tm", "tau0".."taum".
@@ -134,6 +135,11 @@ class PathProblem : public slp::Problem {
   // ---- layout -------------------------------------------------------------
   [[nodiscard]] int num_segments() const { return m_; }
   [[nodiscard]] RowForm row_form() const { return form_; }
+  /// Slow-branch jumps (JumpToFastBranches) at the end of FeasibleStart and
+  /// in leave_local_minimum; on by default. Off gives the start and the
+  /// solves of the fifteenth session's code.
+  void set_branch_jumps(bool on) { branch_jumps_ = on; }
+  [[nodiscard]] bool branch_jumps() const { return branch_jumps_; }
   /// Column of T_i, i = 1..m.
   [[nodiscard]] int segment_time_index(int i) const { return i - 1; }
   /// Column of tau_j, j = 0..m.
@@ -173,9 +179,9 @@ class PathProblem : public slp::Problem {
   /// two times to a common time that brings it to 99 % (sweeps until no
   /// blend is over); if some blend still is, T and tau scaled together by
   /// the least power of 1.25 that leaves every blend at or below 99 %
-  /// (accelerations fall like 1/s^2); last JumpToFastBranches(x, 0.99),
-  /// since raising a short segment to its neighbour's time can leave it on
-  /// its slow branch. Rows (19), (20) and some velocity bounds may hold
+  /// (accelerations fall like 1/s^2); last JumpToFastBranches(x, 0.99)
+  /// (unless set_branch_jumps(false)), since raising a short segment to
+  /// its neighbour's time can leave it on its slow branch. Rows (19), (20) and some velocity bounds may hold
   /// with equality; they are linear.
   [[nodiscard]] Schedule FeasibleStart() const;
 
@@ -234,6 +240,7 @@ class PathProblem : public slp::Problem {
 
   PathSpec spec_;
   RowForm form_;
+  bool branch_jumps_ = true;
   int m_ = 0;
   double k_ = 4.0;                      // Blend ratio K.
   double ka_ = 0.0, kalpha_ = 0.0;      // Acceleration limits.
