@@ -339,7 +339,7 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   rec.max_violation = ctx.model.MaxViolation(other);
   rec.step_norm = InfNormDiff(other.x, x.x);
   rec.note = "left a local minimum (problem hook)";
-  ++ctx.result.local_minima_left;
+  // An observer that stops the solve here gets the first point back.
   if (!ctx.Record(rec, other)) return false;
   // The first point, kept in case the solve from the other branch ends
   // without a certificate (then its lower but uncertified points are
@@ -352,9 +352,9 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   Outcome again = RunTrustRegion(ctx, x, /*phase1=*/false);
   if (CertifiedEnd(ctx, x, again)) {
     out = std::move(again);
+    ++ctx.result.local_minima_left;
     return true;
   }
-  --ctx.result.local_minima_left;
   x = std::move(first);
   out = std::move(first_out);
   ctx.best = std::move(first_best);
