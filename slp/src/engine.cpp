@@ -282,7 +282,7 @@ Outcome CertifiedBest(SolveContext& ctx) {
 // lower), if that point passes the KKT test: the cheap certificates, else
 // after a Newton polish. Then x is that point and out carries its
 // certificate, and the result is true.
-bool CertifiedEnd(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
+bool CertifiedFinalPoint(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   if (out.status != SolveStatus::kConverged || !out.stop_rule_met) return false;
   const bool x_feasible = x.has_values && ctx.model.IsFeasible(x);
   EvaluatedPoint p = (ctx.has_best && (!x_feasible || ctx.best.f < x.f)) ? ctx.best : x;
@@ -350,7 +350,7 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   ctx.OfferBest(other);
   x = std::move(other);
   Outcome again = RunTrustRegion(ctx, x, /*phase1=*/false);
-  if (CertifiedEnd(ctx, x, again)) {
+  if (CertifiedFinalPoint(ctx, x, again)) {
     out = std::move(again);
     ++ctx.result.local_minima_left;
     return true;
