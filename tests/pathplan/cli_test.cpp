@@ -112,6 +112,33 @@ TEST(Cli, DefaultTimeLimitLeavesRoomForLongPaths) {
   EXPECT_GE(limit, 600.0);
 }
 
+// A short segment between two long ones, started on its slow branch
+// (docs/path-planning.md, "Slow branches"): by default the trust region
+// leaves it after converging; --no-branch-jumps keeps the first answer.
+TEST(Cli, NoBranchJumpsKeepsTheSlowBranch) {
+  const auto f = Tmp("long-short-long.json");
+  Write(f, R"({"angle_unit": "rad", "blend_ratio": 4,
+    "limits": {"linear_velocity": 40, "linear_acceleration": 20,
+               "angular_velocity": 1, "angular_acceleration": 1},
+    "waypoints": [{"position": [0, 0, 0]}, {"position": [50, 0, 0]},
+                  {"position": [55, 0, 0]}, {"position": [105, 0, 0]}],
+    "rotations": [{"angle": 0, "axis": [0, 0, 1]}, {"angle": 0, "axis": [0, 0, 1]},
+                  {"angle": 0, "axis": [0, 0, 1]}],
+    "initial": {"segment_times": [3, 3, 3], "blend_half_times": [0.75, 0.75, 0.75, 0.75]}})");
+  const auto jumped = Tmp("lsl-default.json"), kept = Tmp("lsl-no-jumps.json");
+  CliRun a = Exec("solve " + f.string() + " --quiet --output " + jumped.string());
+  ASSERT_EQ(a.code, 0) << a.out;
+  CliRun b = Exec("solve " + f.string() + " --quiet --no-branch-jumps --output " + kept.string());
+  ASSERT_EQ(b.code, 0) << b.out;
+  std::ifstream fa(jumped), fb(kept);
+  const auto ja = nlohmann::json::parse(fa), jb = nlohmann::json::parse(fb);
+  EXPECT_EQ(ja["status"], "converged");
+  EXPECT_EQ(jb["status"], "converged");
+  EXPECT_LT(ja["total_time"].get<double>(), jb["total_time"].get<double>() - 0.5);
+  EXPECT_LT(ja["segment_times"][1].get<double>(), 0.5);
+  EXPECT_GT(jb["segment_times"][1].get<double>(), 0.5);
+}
+
 TEST(Cli, GenerateThenSolve) {
   const auto f = Tmp("generated.json");
   CliRun g = Exec("generate --segments 20 --seed 7 --output " + f.string());
