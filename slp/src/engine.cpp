@@ -247,6 +247,24 @@ std::string StartViolationMessage(const NlpModel& model, const EvaluatedPoint& x
   return s.str();
 }
 
+// The cheap certificates of p (Certify), else a Newton polish of a copy: a
+// polished point that meets the tolerance, is feasible and is no higher
+// than p replaces p. Returns p's certificate then (the caller checks it).
+KktEstimate CertifyOrPolish(SolveContext& ctx, EvaluatedPoint& p, const Outcome& outcome) {
+  KktEstimate k = Certify(ctx, p, outcome);
+  if (GoodCertificate(ctx, k) || !ctx.options.trust_region.polish) return k;
+  EvaluatedPoint q = p;
+  KktEstimate polished;
+  // The polish allows its objective to exceed f by rounding; OfferBest
+  // would refuse such a point, so it is not taken.
+  if (PolishKkt(ctx.model, q, k, PolishOptions{}, &polished) && GoodCertificate(ctx, polished) &&
+      ctx.model.IsFeasible(q) && q.f <= p.f) {
+    p = std::move(q);
+    k = std::move(polished);
+  }
+  return k;
+}
+
 // Before a restart from the best feasible point: if that point already
 // passes the KKT test (least-squares multipliers, else after a Newton
 // polish), the restart can only come back to it. At 1e5 segments one did,
@@ -259,47 +277,32 @@ Outcome CertifiedBest(SolveContext& ctx) {
                /*met=*/true};
   if (!ctx.best.has_derivatives && !ctx.model.EvaluateDerivatives(ctx.best))
     return {SolveStatus::kIterationLimit, ""};
-  KktEstimate k = Certify(ctx, ctx.best, Outcome{});  // least squares
-  if (!GoodCertificate(ctx, k) && ctx.options.trust_region.polish) {
-    EvaluatedPoint p = ctx.best;
-    KktEstimate polished;
-    // The polish allows its objective to exceed f by rounding; OfferBest
-    // would refuse such a point, so it is not taken.
-    if (PolishKkt(ctx.model, p, k, PolishOptions{}, &polished) && GoodCertificate(ctx, polished) &&
-        ctx.model.IsFeasible(p) && p.f <= ctx.best.f) {
-      ctx.OfferBest(p);
-      k = std::move(polished);
-    }
-  }
+  KktEstimate k = CertifyOrPolish(ctx, ctx.best, Outcome{});  // least squares
   if (!GoodCertificate(ctx, k)) return {SolveStatus::kIterationLimit, ""};
   done.kkt = std::move(k);
   done.kkt_x = ctx.best.x;
   return done;
 }
 
-// The point a solve that ended with outcome `out` returns (Finish's rule:
-// the final iterate unless it is infeasible or the best feasible point is
-// lower), if that point passes the KKT test: the cheap certificates, else
-// after a Newton polish. Then x is that point and out carries its
-// certificate, and the result is true.
+// Finish's rule for the point a solve returns: the final iterate x, unless
+// it is infeasible or the best feasible point is lower.
+bool BestReplaces(const SolveContext& ctx, const EvaluatedPoint& x) {
+  const bool x_feasible = x.has_values && ctx.model.IsFeasible(x);
+  return ctx.has_best && (!x_feasible || ctx.best.f < x.f);
+}
+
+// If the point a solve that ended with outcome `out` returns
+// (BestReplaces) passes the KKT test, possibly after a Newton polish
+// (CertifyOrPolish): x becomes that point, out carries its certificate,
+// and the result is true.
 bool CertifiedFinalPoint(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   if (out.status != SolveStatus::kConverged || !out.stop_rule_met) return false;
-  const bool x_feasible = x.has_values && ctx.model.IsFeasible(x);
-  EvaluatedPoint p = (ctx.has_best && (!x_feasible || ctx.best.f < x.f)) ? ctx.best : x;
+  EvaluatedPoint p = BestReplaces(ctx, x) ? ctx.best : x;
   if (!p.has_values || !ctx.model.IsFeasible(p)) return false;
   if (!p.has_derivatives && !ctx.model.EvaluateDerivatives(p)) return false;
-  KktEstimate k = Certify(ctx, p, out);
-  if (!GoodCertificate(ctx, k) && ctx.options.trust_region.polish) {
-    EvaluatedPoint q = p;
-    KktEstimate polished;
-    if (PolishKkt(ctx.model, q, k, PolishOptions{}, &polished) && GoodCertificate(ctx, polished) &&
-        ctx.model.IsFeasible(q) && q.f <= p.f) {
-      ctx.OfferBest(q);
-      p = std::move(q);
-      k = std::move(polished);
-    }
-  }
+  KktEstimate k = CertifyOrPolish(ctx, p, out);
   if (!GoodCertificate(ctx, k)) return false;
+  ctx.OfferBest(p);
   out.kkt = std::move(k);
   out.kkt_x = p.x;
   x = std::move(p);
@@ -410,8 +413,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   SolveResult& r = ctx.result;
   const NlpModel& model = ctx.model;
   // Return the final iterate if it is feasible, else the best feasible one.
-  const bool x_feasible = x.has_values && model.IsFeasible(x);
-  if (ctx.has_best && (!x_feasible || ctx.best.f < x.f)) x = ctx.best;
+  if (BestReplaces(ctx, x)) x = ctx.best;
   r.status = outcome.status;
   r.message = outcome.message;
   r.x = x.x;

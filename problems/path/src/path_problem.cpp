@@ -376,7 +376,6 @@ void PathProblem::RatioJacobian(const double* t, const double* tau,
 }
 
 bool PathProblem::reset(std::span<double> x) const {
-  const double* t = x.data();
   double* tau = x.data() + m_;
   bool moved = false;
   const auto set = [&moved](double& target, double value) {
@@ -385,11 +384,9 @@ bool PathProblem::reset(std::span<double> x) const {
       moved = true;
     }
   };
-  // Written with the same expression as rows (19)/(20) (T/K) so that the
-  // reset point satisfies them with exactly zero residual.
-  set(tau[0], t[0] / k_);
-  for (int j = 1; j < m_; ++j) set(tau[j], std::min(t[j - 1], t[j]) / k_);
-  set(tau[m_], t[m_ - 1] / k_);
+  // TauCap is written with the same expression as rows (19)/(20) (T/K) so
+  // that the reset point satisfies them with exactly zero residual.
+  for (int j = 0; j <= m_; ++j) set(tau[j], TauCap(x, j));
   return moved;
 }
 
@@ -491,10 +488,7 @@ Schedule PathProblem::FeasibleStart() const {
   };
   // tau_j as reset() writes it (rows (19), (20) hold with zero residual).
   const auto set_tau = [&](int j) {
-    if (j < 0 || j > m_) return;
-    if (j == 0) x[m_] = x[0] / k_;
-    else if (j == m_) x[2 * m_] = x[m_ - 1] / k_;
-    else x[m_ + j] = std::min(x[j - 1], x[j]) / k_;
+    if (j >= 0 && j <= m_) x[m_ + j] = TauCap(x, j);
   };
 
   // Local repair: a blend over its limits raises the shorter of its two

@@ -181,8 +181,8 @@ class PathProblem : public slp::Problem {
   /// the least power of 1.25 that leaves every blend at or below 99 %
   /// (accelerations fall like 1/s^2); last JumpToFastBranches(x, 0.99)
   /// (unless set_branch_jumps(false)), since raising a short segment to
-  /// its neighbour's time can leave it on its slow branch. Rows (19), (20) and some velocity bounds may hold
-  /// with equality; they are linear.
+  /// its neighbour's time can leave it on its slow branch. Rows (19), (20)
+  /// and some velocity bounds may hold with equality; they are linear.
   [[nodiscard]] Schedule FeasibleStart() const;
 
   /// The feasible set is not connected in T_i alone. Slowing a short
@@ -219,8 +219,6 @@ class PathProblem : public slp::Problem {
  private:
   // kRatio: converts the scaled rows' Jacobian in `values` in place.
   void RatioJacobian(const double* t, const double* tau, std::span<double> values) const;
-  // Accelerations of blend j (0..m) at schedule x, with velocities from the
-  // stored segment vectors (accurate when v^{j+1} ~ v^j).
   // JumpToFastBranches: windows of up to this many consecutive segments
   // move together (a short run on its slow branch moves as one).
   static constexpr int kMaxJumpWidth = 3;
@@ -231,10 +229,13 @@ class PathProblem : public slp::Problem {
   // point of a disconnected lower branch, if there is one (true).
   bool JumpWindow(std::span<double> x, int first, int width, double max_ratio,
                   WindowScratch& scratch) const;
-  // The largest tau_j that (19)/(20) allow at x.
+  // The largest tau_j that (19)/(20) allow at x: T/K of the shorter
+  // neighbour, the rows' own expression (reset() writes it).
   double TauCap(std::span<const double> x, int j) const;
   // Both accelerations of blend j at most max_ratio of their limits.
   bool BlendWithin(std::span<const double> x, int j, double max_ratio) const;
+  // Accelerations of blend j (0..m) at schedule x, with velocities from the
+  // stored segment vectors (accurate when v^{j+1} ~ v^j).
   void BlendAccelerations(std::span<const double> x, int j, double& linear,
                           double& angular) const;
 
