@@ -3,7 +3,9 @@
 // (the fast branch) and again only far above it (the slow branch).
 // PathProblem::JumpToFastBranches moves such segments, FeasibleStart ends
 // with it, and the trust region asks for it after converging
-// (Problem::leave_local_minimum).
+// (Problem::leave_local_minimum), together with
+// PathProblem::SearchNeighbourhoods (a short segment down, its neighbours
+// up: local minima of a connected part of the set).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -135,6 +137,56 @@ TEST(BranchJump, RandomPathOfSeed60EndsBelowIpopt) {
   const SolveResult stay = Solve(problem, o);
   ASSERT_EQ(stay.status, SolveStatus::kConverged);
   EXPECT_GT(stay.objective, 3055.0) << stay.FullReport();
+}
+
+// The 1000-segment path of seed 34 converges, without the hook, to a KKT
+// point 4.7e-6 above Ipopt's ET (3031.679531 s; 3.11, MUMPS, tol 1e-10):
+// at segments 95-97 (indices 94-96) the middle one is 1.369 s against
+// Ipopt's 1.154 s, its neighbours 3.007 and 2.097 s against 3.078 and
+// 2.227 s. The set there is connected (no branch to jump to), but no
+// common factor reaches the lower point: the middle goes down, both
+// neighbours up (measured, eighteenth session).
+TEST(Neighbourhood, MovesAShortSegmentDownAndItsNeighboursUp) {
+  const PathProblem problem(GenerateRandomPath(1000, 34), RowForm::kRatio);
+  SolverOptions o;
+  o.algorithm = Algorithm::kTrustRegion;
+  o.trust_region.max_local_minimum_escapes = 0;
+  const SolveResult stay = Solve(problem, o);
+  ASSERT_EQ(stay.status, SolveStatus::kConverged) << stay.FullReport();
+  EXPECT_GT(stay.objective, 3031.69);
+  std::vector<double> x = stay.x;
+  EXPECT_EQ(problem.JumpToFastBranches(x, 1.0), 0);  // no other branch
+  EXPECT_EQ(x, stay.x);
+  const int windows = problem.SearchNeighbourhoods(x, 1.0);
+  EXPECT_GE(windows, 1);
+  double f = 0.0;
+  ASSERT_EQ(problem.objective(x, f), EvalStatus::kOk);
+  EXPECT_LT(f, stay.objective - 1e-3);
+  EXPECT_LE(problem.MaxRelativeViolation(x), 1e-12);
+  EXPECT_LT(x[95], stay.x[95] - 0.1);
+  EXPECT_GT(x[94], stay.x[94]);
+  EXPECT_GT(x[96], stay.x[96]);
+  // Only windows of three around the moved short segments changed.
+  int changed = 0;
+  for (int i = 0; i < 1000; ++i) changed += x[i] != stay.x[i];
+  EXPECT_LE(changed, 3 * windows);
+  std::vector<double> wrong(3, 1.0);
+  EXPECT_THROW((void)problem.SearchNeighbourhoods(wrong, 1.0), std::invalid_argument);
+}
+
+// With the hook the solve leaves that point and ends at Ipopt's ET or
+// below; the second solve starts with the unmoved columns' boxes settled.
+TEST(Neighbourhood, RandomPathOfSeed34EndsAtIpoptsEt) {
+  const PathProblem problem(GenerateRandomPath(1000, 34), RowForm::kRatio);
+  SolverOptions o;
+  o.algorithm = Algorithm::kTrustRegion;
+  o.termination.max_iterations = 500;
+  const SolveResult r = Solve(problem, o);
+  ASSERT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_TRUE(r.feasible);
+  EXPECT_GE(r.local_minima_left, 1);
+  EXPECT_LE(r.objective, 3031.679531 * (1.0 + 1e-9)) << r.FullReport();
+  EXPECT_LE(problem.MaxRelativeViolation(r.x), 1e-9);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "slp/path/path_io.h"
@@ -664,8 +665,151 @@ bool PathProblem::JumpWindow(std::span<double> x, int first, int width, double m
   return true;
 }
 
+int PathProblem::SearchNeighbourhoods(std::span<double> x, double max_ratio) const {
+  if (x.size() != static_cast<std::size_t>(num_variables())) {
+    throw std::invalid_argument("PathProblem::SearchNeighbourhoods: expected " +
+                                std::to_string(num_variables()) + " values, got " +
+                                std::to_string(x.size()));
+  }
+  int moved = 0;
+  for (int i = 0; i < m_; ++i) {
+    // Only a segment shorter than its neighbours caps both of its blends'
+    // tau: the case where slowing a neighbour can let it speed up.
+    if (i > 0 && !(x[i] < x[i - 1])) continue;
+    if (i + 1 < m_ && !(x[i] < x[i + 1])) continue;
+    if (SearchNeighbourhood(x, i, max_ratio)) ++moved;
+  }
+  return moved;
+}
+
+bool PathProblem::SearchNeighbourhood(std::span<double> x, int i, double max_ratio) const {
+  constexpr int kMiddleDown = 12;  // grid points below T_i
+  constexpr int kMiddleUp = 4;     // and above it, up to kMiddleTop T_i
+  constexpr double kMiddleTop = 1.5;
+  constexpr int kSideGrid = 8;
+  // Bisections of a neighbour's edge while the grid of T_i is scanned (a
+  // relative accuracy of about 1e-5), and for the best T_i.
+  constexpr int kScanBisections = 14;
+  constexpr int kBisections = 40;
+  const bool has_left = i > 0;
+  const bool has_right = i + 1 < m_;
+  if (!has_left && !has_right) return false;
+  const int first_segment = has_left ? i - 1 : i;
+  const int last_segment = has_right ? i + 1 : i;
+  const int first_blend = std::max(0, i - 1);
+  const int last_blend = std::min(m_, i + 2);
+  std::array<double, 3> times{};
+  std::array<double, 4> taus{};
+  for (int k = first_segment; k <= last_segment; ++k) times[k - first_segment] = x[k];
+  for (int j = first_blend; j <= last_blend; ++j) taus[j - first_blend] = x[m_ + j];
+  // The objective's part that the window changes: its times and the end
+  // blends' tau if the window holds an end of the path.
+  const auto window_cost = [&]() {
+    double sum = 0.0;
+    for (int k = first_segment; k <= last_segment; ++k) sum += x[k];
+    if (first_blend == 0) sum += x[m_];
+    if (last_blend == m_) sum += x[2 * m_];
+    return sum;
+  };
+  const double current_cost = window_cost();
+  const auto restore = [&]() {
+    for (int k = first_segment; k <= last_segment; ++k) x[k] = times[k - first_segment];
+    for (int j = first_blend; j <= last_blend; ++j) x[m_ + j] = taus[j - first_blend];
+  };
+  const auto blends_within = [&](int from, int to) {
+    for (int j = from; j <= to; ++j) {
+      x[m_ + j] = TauCap(x, j);
+      if (!BlendWithin(x, j, max_ratio)) return false;
+    }
+    return true;
+  };
+  // The lowest feasible time of neighbour k (blends from..to) in
+  // [lower bound, cap], T_i as x holds it; x[k] is left there. NaN if none.
+  const auto lowest_side = [&](int k, int from, int to, double cap, bool refine) {
+    const double low = std::max(time_lower_[k], 1e-12 * cap);
+    const auto feasible_at = [&](double t) {
+      x[k] = t;
+      return blends_within(from, to);
+    };
+    double previous = low, found = kInfinity;
+    if (feasible_at(low)) {
+      found = low;
+    } else {
+      const double step = std::pow(cap / low, 1.0 / kSideGrid);
+      double t = low;
+      for (int g = 1; g <= kSideGrid; ++g) {
+        t = g == kSideGrid ? cap : t * step;
+        if (feasible_at(t)) {
+          found = t;
+          break;
+        }
+        previous = t;
+      }
+      // The current time is always a candidate (feasible at the current T_i).
+      const double now = times[k - first_segment];
+      if (now < found && now <= cap && now > previous && feasible_at(now)) found = now;
+      if (found < kInfinity) {
+        for (int b = 0; b < (refine ? kBisections : kScanBisections); ++b) {
+          const double mid = 0.5 * (previous + found);
+          if (mid <= previous || mid >= found) break;
+          (feasible_at(mid) ? found : previous) = mid;
+        }
+      }
+    }
+    if (!(found < kInfinity)) return std::numeric_limits<double>::quiet_NaN();
+    (void)feasible_at(found);
+    return found;
+  };
+  const double middle_now = times[i - first_segment];
+  const double middle_low = time_lower_[i];
+  // Evaluates the window with T_i = t: both neighbours at their lowest
+  // times; returns the window's cost, or +inf if infeasible.
+  const auto evaluate = [&](double t, bool refine) {
+    restore();
+    x[i] = t;
+    if (!has_left && !blends_within(i, i)) return kInfinity;
+    if (!has_right && !blends_within(i + 1, i + 1)) return kInfinity;
+    const double gain = std::max(0.0, middle_now - t);
+    if (has_left) {
+      const double cap = times[0] + gain;
+      if (std::isnan(lowest_side(i - 1, i - 1, i, cap, refine))) return kInfinity;
+    }
+    if (has_right) {
+      const double cap = times[last_segment - first_segment] + gain;
+      if (std::isnan(lowest_side(i + 1, i + 1, i + 2, cap, refine))) return kInfinity;
+    }
+    return window_cost();
+  };
+  double best_t = middle_now, best_cost = current_cost;
+  if (middle_low > 0.0 && middle_low < middle_now) {
+    const double down = std::pow(middle_now / middle_low, 1.0 / kMiddleDown);
+    double t = middle_low;
+    for (int g = 0; g < kMiddleDown; ++g, t *= down) {
+      const double cost = evaluate(t, false);
+      if (cost < best_cost) best_cost = cost, best_t = t;
+    }
+  }
+  {
+    const double up = std::pow(kMiddleTop, 1.0 / kMiddleUp);
+    double t = middle_now;
+    for (int g = 0; g < kMiddleUp; ++g) {
+      t *= up;
+      const double cost = evaluate(t, false);
+      if (cost < best_cost) best_cost = cost, best_t = t;
+    }
+  }
+  if (best_t != middle_now) {
+    const double cost = evaluate(best_t, true);
+    if (cost < current_cost - 1e-9 * current_cost) return true;
+  }
+  restore();
+  return false;
+}
+
 bool PathProblem::leave_local_minimum(std::span<double> x) const {
-  return branch_jumps_ && JumpToFastBranches(x, 1.0) > 0;
+  if (!branch_jumps_) return false;
+  const int jumped = JumpToFastBranches(x, 1.0);
+  return SearchNeighbourhoods(x, 1.0) + jumped > 0;
 }
 
 double PathProblem::MaxRelativeViolation(std::span<const double> x,

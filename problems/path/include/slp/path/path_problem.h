@@ -205,6 +205,20 @@ class PathProblem : public slp::Problem {
   /// factors per window (a geometric grid and the speed-matching ones).
   int JumpToFastBranches(std::span<double> x, double max_ratio) const;
 
+  /// A local minimum of a connected part of the feasible set can still be
+  /// beaten by moving a short segment and both its neighbours at once (one
+  /// down, the others up): no common factor of JumpToFastBranches does
+  /// that. For each segment i shorter than both neighbours (in turn, x as
+  /// it is then), with T_{i-2} and T_{i+2} fixed and every tau of blends
+  /// i-1..i+2 at its cap: T_i on a grid of about 16 values (down to its
+  /// lower bound, up to 1.5 T_i); for each, each neighbour goes to its
+  /// lowest feasible time (the two sides share no blend once T_i is
+  /// fixed, so this is the window's exact minimum for that T_i up to a
+  /// 8-point grid and bisection). The lowest total moves x if it is below
+  /// the current one by more than 1e-9 of it. Blends at most max_ratio of
+  /// their limits count as feasible. Returns the number of windows moved.
+  int SearchNeighbourhoods(std::span<double> x, double max_ratio) const;
+
   /// The largest violation of any bound or row, each relative to its
   /// natural scale, form-independent: T_i >= L_i as (L_i - T_i)/L_i;
   /// tau_j >= 0 relative to the neighbouring T/K; (19), (20) relative to
@@ -229,6 +243,8 @@ class PathProblem : public slp::Problem {
   // point of a disconnected lower branch, if there is one (true).
   bool JumpWindow(std::span<double> x, int first, int width, double max_ratio,
                   WindowScratch& scratch) const;
+  // SearchNeighbourhoods for segment i (true if x moved).
+  bool SearchNeighbourhood(std::span<double> x, int i, double max_ratio) const;
   // The largest tau_j that (19)/(20) allow at x: T/K of the shorter
   // neighbour, the rows' own expression (reset() writes it).
   double TauCap(std::span<const double> x, int j) const;
