@@ -9,6 +9,7 @@ add_library(slp_core
   src/trust_region.cpp
   src/kkt.cpp
   src/restoration.cpp
+  src/restricted_problem.cpp
   src/derivatives.cpp
   src/plugin.cpp
   src/polish.cpp

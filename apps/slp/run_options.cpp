@@ -186,6 +186,16 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.max_local_minimum_escapes = ParseInt(k, v);
        }},
+      {{"tr_escape_scale"},
+       "trust region: box scale of the columns a problem hook's move left alone, in (0, 1] (default 0.01)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.escape_settled_scale = ParseDouble(k, v);
+       }},
+      {{"tr_escape_rings"},
+       "trust region: rings of neighbours of a hook's moved columns solved alone first, 0 = off (default 10)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.escape_local_rings = ParseInt(k, v);
+       }},
       {{"tr_second_order"},
        "trust region: EQP step on problems with only linear rows, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

@@ -12,6 +12,7 @@
 #include "engine_internal.h"
 #include "kkt.h"
 #include "polish.h"
+#include "restricted_problem.h"
 
 namespace slp {
 namespace internal {
@@ -317,6 +318,51 @@ bool CertifiedFinalPoint(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
 // iteration and solved from; that solve is kept only if the point it ends
 // at passes the KKT test, else x, out and the best point are the first
 // ones again. Returns true if the second solve was kept.
+// The trust region on the columns a hook moved and escape_local_rings rings
+// of their neighbours, the rest of p held (RestrictedProblem). A feasible
+// result with a lower f replaces p (evaluated with derivatives) and is
+// recorded as an iteration; returns true then.
+bool ResolveAroundMove(SolveContext& ctx, EvaluatedPoint& p, const std::vector<int>& moved) {
+  const int rings = ctx.options.trust_region.escape_local_rings;
+  if (rings <= 0 || moved.empty() || ctx.TimeUp() ||
+      ctx.next_iteration > ctx.options.termination.max_iterations)
+    return false;
+  RestrictedProblem local(ctx.model, p.x, ColumnsWithin(ctx.model, moved, rings));
+  SolverOptions o = ctx.options;
+  o.observers.clear();  // the caller's observers see this solve as one iteration
+  o.trust_region.max_local_minimum_escapes = 0;
+  o.termination.time_limit = std::max(0.0, o.termination.time_limit - ctx.Elapsed());
+  SolveResult r;
+  try {
+    r = Solve(local, o);
+  } catch (const std::exception&) {
+    return false;
+  }
+  ctx.result.lp_solves += r.lp_solves;
+  ctx.result.lp_iterations += r.lp_iterations;
+  ctx.result.lp_seconds += r.lp_seconds;
+  if (!r.feasible || r.x.size() != static_cast<std::size_t>(local.num_variables())) return false;
+  EvaluatedPoint q;
+  q.x = local.Expand(r.x);
+  if (!ctx.model.EvaluateValues(q) || !ctx.model.IsFeasible(q) ||
+      !(q.f < p.f - 1e-12 * (1.0 + std::abs(p.f))) || !ctx.model.EvaluateDerivatives(q))
+    return false;
+  IterationRecord rec;
+  rec.iteration = ctx.next_iteration++;
+  rec.objective = rec.objective_after_reset = q.f;
+  rec.accepted = true;
+  rec.feasible = true;
+  rec.max_violation = ctx.model.MaxViolation(q);
+  rec.step_norm = InfNormDiff(q.x, p.x);
+  rec.lp_solves = r.lp_solves;
+  rec.lp_iterations = r.lp_iterations;
+  rec.note = "re-solved around the move (" + std::to_string(local.num_variables()) + " columns, " +
+             std::to_string(r.iterations) + " iterations)";
+  p = std::move(q);
+  ctx.OfferBest(p);
+  return ctx.Record(rec, p);
+}
+
 bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   const SolverOptions& o = ctx.options;
   if (ctx.TimeUp() || ctx.next_iteration > o.termination.max_iterations || !x.has_values ||
@@ -351,8 +397,23 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   const bool first_has_best = ctx.has_best;
   Outcome first_out = out;
   ctx.OfferBest(other);
+  std::vector<int> moved_columns;
+  for (std::size_t j = 0; j < x.x.size(); ++j)
+    if (other.x[j] != x.x[j]) moved_columns.push_back(static_cast<int>(j));
   x = std::move(other);
-  Outcome again = RunTrustRegion(ctx, x, /*phase1=*/false);
+  if (ResolveAroundMove(ctx, x, moved_columns)) {
+    // The rest of x was at a KKT point: the re-solved point may be one.
+    Outcome local{SolveStatus::kConverged, "", /*met=*/true};
+    if (CertifiedFinalPoint(ctx, x, local)) {
+      out = std::move(local);
+      ++ctx.result.local_minima_left;
+      return true;
+    }
+    moved_columns.clear();
+    for (std::size_t j = 0; j < x.x.size(); ++j)
+      if (first.x[j] != x.x[j]) moved_columns.push_back(static_cast<int>(j));
+  }
+  Outcome again = RunTrustRegion(ctx, x, /*phase1=*/false, &moved_columns);
   if (CertifiedFinalPoint(ctx, x, again)) {
     out = std::move(again);
     ++ctx.result.local_minima_left;

@@ -94,7 +94,12 @@ Outcome RunMap(SolveContext& ctx, EvaluatedPoint& x);
 Outcome RunDapa(SolveContext& ctx, EvaluatedPoint& x);
 /// objective_weight 1: the trust-region SLP; 0: phase 1 (minimise the l1
 /// infeasibility, stop as soon as the point is feasible).
-Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1);
+/// `moved` (LeaveLocalMinimum): the columns a problem hook has just changed;
+/// the run starts with every other column's box at escape_settled_scale,
+/// as after a partial polish, so that its first LPs move only those and
+/// their neighbours.
+Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
+                       const std::vector<int>* moved = nullptr);
 /// Moves x onto the linear rows if it violates them (a box-growing LP).
 Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x);
 

@@ -90,6 +90,9 @@ std::string SolverOptions::Validate() const {
             "trust_region: need min_radius <= initial_radius <= max_radius");
   c.Require(t.max_local_minimum_escapes >= 0,
             "trust_region.max_local_minimum_escapes must be >= 0");
+  c.Require(t.escape_settled_scale > 0.0 && t.escape_settled_scale <= 1.0,
+            "trust_region.escape_settled_scale must be in (0, 1]");
+  c.Require(t.escape_local_rings >= 0, "trust_region.escape_local_rings must be >= 0");
   c.Positive("trust_region.initial_penalty", t.initial_penalty);
   c.Positive("trust_region.max_penalty", t.max_penalty);
   c.Require(t.initial_penalty <= t.max_penalty,

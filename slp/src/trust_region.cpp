@@ -204,7 +204,8 @@ Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x) {
   return {SolveStatus::kConverged, ""};
 }
 
-Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
+Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
+                       const std::vector<int>* moved) {
   const NlpModel& model = ctx.model;
   const SolverOptions& o = ctx.options;
   const TrustRegionOptions& t = o.trust_region;
@@ -239,6 +240,13 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
     std::fill(last_step.begin(), last_step.end(), 0.0);
     return true;
   };
+  if (moved != nullptr && !moved->empty() && t.adaptive_scaling) {
+    partial_rings = t.partial_polish_rings;
+    partial_frozen = *moved;
+    partial_keep =
+        SettleOutside(model, partial_frozen, partial_rings, t.escape_settled_scale, scale);
+    settled_by_partial = true;
+  }
   const auto can_reset_scales = [&] {
     return t.adaptive_scaling && !scales_reset_since_step &&
            std::any_of(scale.begin(), scale.end(), [](double v) { return v < 1.0; });
@@ -397,7 +405,13 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1) {
         holds_penalty_lp = false;
       }
       const double needed = t.steering_fraction * (h - best_inf);
-      while (h - lin_inf < needed && nu < t.max_penalty) {
+      // d = 0 has infeasibility h, so an LP that cannot get below h is
+      // solved to its tolerances only (seen: 5e-6 at h = 2e-12 with many
+      // tiny boxes); what it can reach is then the reference, and a nu
+      // that no longer lowers lin_inf is not raised further (it went to
+      // 1e12, and every later step was rejected down to radius 4e-9).
+      const double reference = std::max(h, best_inf);
+      while (reference - lin_inf < needed && nu < t.max_penalty) {
         nu = std::min(nu * 10.0, t.max_penalty);
         if (!lp.SetObjective(x.gradient, weight, nu)) break;
         status = SolveWithRetry(lp, ctx.LpOptions());

@@ -1,6 +1,7 @@
 // trust_region_test.cpp — the l1-penalty trust-region SLP and phase 1.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 #include <stdexcept>
@@ -366,6 +367,145 @@ TEST(TrustRegion, NoEscapesWhenTurnedOffAndNegativeCountIsInvalid) {
   const SolveResult bad = Solve(p, o);
   EXPECT_EQ(bad.status, SolveStatus::kInvalidOptions);
   EXPECT_NE(bad.message.find("max_local_minimum_escapes"), std::string::npos);
+}
+
+// SmallProblem with a sparse Jacobian: row i depends on columns cols[i].
+class SparseSmallProblem : public testing::SmallProblem {
+ public:
+  std::vector<std::vector<int>> cols;
+  SparsityPattern jacobian_structure() const override {
+    SparsityPattern p;
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      for (int j : cols[i]) {
+        p.rows.push_back(static_cast<int>(i));
+        p.cols.push_back(j);
+      }
+    return p;
+  }
+  EvalStatus jacobian_values(std::span<const double> x, std::span<double> v) const override {
+    std::vector<double> row(n);
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < cols.size(); ++i) {
+      dg[i](x, row);
+      for (int j : cols[i]) v[k++] = row[j];
+    }
+    return EvalStatus::kOk;
+  }
+};
+
+// min sum x s.t. (x_0 - 2)^2 >= 1 and x_k >= x_{k-1} / 2 (k = 1..7) on
+// [0, 10]: from 5 the trust region stops at x_0 = 3, x_k = 3 / 2^k; the
+// hook moves x_0 to 0.5 and the optimum is 0. After the move only x_0 and
+// its two rings of neighbours (x_1, x_2) keep their box; x_3..x_7 start
+// settled and must still get to 0.
+SparseSmallProblem ChainWithTwoBranches() {
+  SparseSmallProblem p;
+  p.n = 8;
+  p.xl.assign(8, 0.0);
+  p.xu.assign(8, 10.0);
+  p.x0.assign(8, 5.0);
+  p.linear_objective = true;
+  p.f = [](std::span<const double> x) {
+    double s = 0.0;
+    for (double v : x) s += v;
+    return s;
+  };
+  p.df = [](std::span<const double>, std::span<double> d) { std::fill(d.begin(), d.end(), 1.0); };
+  p.g = {[](std::span<const double> x) { return (x[0] - 2.0) * (x[0] - 2.0); }};
+  p.dg = {[](std::span<const double> x, std::span<double> d) {
+    std::fill(d.begin(), d.end(), 0.0);
+    d[0] = 2.0 * (x[0] - 2.0);
+  }};
+  p.cols = {{0}};
+  p.linear = {false};
+  for (int k = 1; k < 8; ++k) {
+    p.g.push_back([k](std::span<const double> x) { return x[k] - 0.5 * x[k - 1]; });
+    p.dg.push_back([k](std::span<const double>, std::span<double> d) {
+      std::fill(d.begin(), d.end(), 0.0);
+      d[k] = 1.0;
+      d[k - 1] = -0.5;
+    });
+    p.cols.push_back({k - 1, k});
+    p.linear.push_back(true);
+  }
+  p.gl.assign(8, 0.0);
+  p.gl[0] = 1.0;
+  p.gu.assign(8, kInfinity);
+  p.leave_fn = [](std::span<double> x) {
+    if (x[0] <= 2.0) return false;
+    x[0] = 0.5;
+    return true;
+  };
+  return p;
+}
+
+TEST(TrustRegion, SolveAfterTheHookMovesTheSettledColumnsToo) {
+  std::vector<int> iterations;
+  for (double scale : {1e-6, 1e-2, 1.0}) {
+    SparseSmallProblem p = ChainWithTwoBranches();
+    SolverOptions o = Tr();
+    o.trust_region.adaptive_scaling = true;  // the box scales are its (pathplan's default)
+    o.trust_region.escape_settled_scale = scale;
+    o.trust_region.escape_local_rings = 0;  // straight to the full solve
+    const SolveResult r = Solve(p, o);
+    ASSERT_EQ(r.status, SolveStatus::kConverged) << scale << "\n" << r.FullReport();
+    EXPECT_EQ(r.local_minima_left, 1) << scale;
+    EXPECT_NEAR(r.objective, 0.0, 1e-8) << scale;
+    for (int k = 0; k < 8; ++k) EXPECT_NEAR(r.x[k], 0.0, 1e-8) << scale << " x" << k;
+    iterations.push_back(r.iterations);
+  }
+  // Settled boxes start small and double as the steps reach their edges:
+  // the tinier they start, the longer x_3..x_7 take.
+  EXPECT_GT(iterations[0], iterations[2]);
+  SparseSmallProblem p = ChainWithTwoBranches();
+  p.leave_fn = nullptr;
+  const SolveResult stay = Solve(p, Tr());
+  ASSERT_EQ(stay.status, SolveStatus::kConverged);
+  EXPECT_NEAR(stay.objective, 3.0 * (2.0 - 1.0 / 128.0), 1e-7);
+}
+
+// Before the full solve, the moved column and its rings of neighbours are
+// solved alone: with 2 rings that is x_0..x_2 (x_3 holds them up: the full
+// solve finishes), with 10 all of x, whose optimum is then certified at
+// once.
+TEST(TrustRegion, HookMoveIsFirstSolvedAroundTheMovedColumns) {
+  const auto has_note = [](const SolveResult& r, const std::string& text) {
+    for (const IterationRecord& rec : r.history)
+      if (rec.note == text) return true;
+    return false;
+  };
+  SolverOptions o = Tr();
+  o.trust_region.adaptive_scaling = true;
+  o.trust_region.escape_local_rings = 2;
+  const SolveResult near = Solve(ChainWithTwoBranches(), o);
+  ASSERT_EQ(near.status, SolveStatus::kConverged) << near.FullReport();
+  EXPECT_NEAR(near.objective, 0.0, 1e-8);
+  EXPECT_EQ(near.local_minima_left, 1);
+  bool local = false;
+  for (const IterationRecord& rec : near.history)
+    local = local || rec.note.rfind("re-solved around the move (3 columns", 0) == 0;
+  EXPECT_TRUE(local) << near.FullReport();
+  EXPECT_EQ(near.history.back().note.find("re-solved"), std::string::npos);
+  o.trust_region.escape_local_rings = 10;
+  const SolveResult all = Solve(ChainWithTwoBranches(), o);
+  ASSERT_EQ(all.status, SolveStatus::kConverged) << all.FullReport();
+  EXPECT_NEAR(all.objective, 0.0, 1e-8);
+  EXPECT_EQ(all.local_minima_left, 1);
+  EXPECT_EQ(all.history.back().note.rfind("re-solved around the move (8 columns", 0), 0u)
+      << all.history.back().note;
+  EXPECT_TRUE(has_note(all, "left a local minimum (problem hook)"));
+  o.trust_region.escape_local_rings = -1;
+  EXPECT_EQ(Solve(ChainWithTwoBranches(), o).status, SolveStatus::kInvalidOptions);
+}
+
+TEST(TrustRegion, EscapeSettledScaleOutsideZeroOneIsInvalid) {
+  for (double scale : {0.0, -1.0, 1.5}) {
+    SolverOptions o = Tr();
+    o.trust_region.escape_settled_scale = scale;
+    const SolveResult r = Solve(TwoBranches(), o);
+    EXPECT_EQ(r.status, SolveStatus::kInvalidOptions) << scale;
+    EXPECT_NE(r.message.find("escape_settled_scale"), std::string::npos) << r.message;
+  }
 }
 
 }  // namespace

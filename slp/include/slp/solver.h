@@ -256,6 +256,19 @@ struct TrustRegionOptions {
   /// passes the KKT test; otherwise the first point is returned as if the
   /// hook had not been asked. 0 turns this off.
   int max_local_minimum_escapes = 2;
+  /// In the solve after such a move, the box scale of every column the
+  /// move left alone (beyond two rings of neighbours of the moved ones)
+  /// until those stop: the rest of x is at the KKT point the first solve
+  /// ended on, and a full box there lets the LP slide it along directions
+  /// the linear model cannot see (1e5 segments: every step rejected down
+  /// to radius 6e-5). 1 gives the plain box; in (0, 1].
+  double escape_settled_scale = 1e-2;
+  /// Before that solve, the trust region on the moved columns and this many
+  /// rings of their neighbours alone (every other column held; the LP is
+  /// that small); a feasible lower result is where the solve starts, and
+  /// if it already passes the KKT test (after a Newton polish if need be)
+  /// it is the answer. 0 skips this.
+  int escape_local_rings = 10;
   /// When the LP step (and its second-order correction) is rejected, try
   /// 1/2 and then 1/4 of the LP step before shrinking the radius and
   /// solving another LP: the first fraction whose actual reduction of the
