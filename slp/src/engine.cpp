@@ -310,14 +310,6 @@ bool CertifiedFinalPoint(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   return true;
 }
 
-// After the trust region stopped at x by its stop rule (outcome out): the
-// problem's leave_local_minimum hook may move x onto another branch of a
-// feasible set that a local method cannot cross (the path problem: a
-// short segment on its slow branch, 3.6e-4 above the optimum on a
-// 1000-segment path). A feasible point with a lower f is recorded as an
-// iteration and solved from; that solve is kept only if the point it ends
-// at passes the KKT test, else x, out and the best point are the first
-// ones again. Returns true if the second solve was kept.
 // The trust region on the columns a hook moved and escape_local_rings rings
 // of their neighbours, the rest of p held (RestrictedProblem). A feasible
 // result with a lower f replaces p (evaluated with derivatives) and is
@@ -334,7 +326,7 @@ bool ResolveAroundMove(SolveContext& ctx, EvaluatedPoint& p, const std::vector<i
   o.termination.time_limit = std::max(0.0, o.termination.time_limit - ctx.Elapsed());
   SolveResult r;
   try {
-    r = Solve(local, o);
+    r = Solve(local, o, ctx.backend);  // the main LP is loaded afresh after this
   } catch (const std::exception&) {
     return false;
   }
@@ -363,6 +355,15 @@ bool ResolveAroundMove(SolveContext& ctx, EvaluatedPoint& p, const std::vector<i
   return ctx.Record(rec, p);
 }
 
+// After the trust region stopped at x by its stop rule (outcome out): the
+// problem's leave_local_minimum hook may move x onto another branch of a
+// feasible set that a local method cannot cross (the path problem: a
+// short segment on its slow branch, 3.6e-4 above the optimum on a
+// 1000-segment path). A feasible point with a lower f is recorded as an
+// iteration; its moved part is re-solved alone (ResolveAroundMove) and, if
+// the point is then not certified, the whole problem is solved from it.
+// The result is kept only if it passes the KKT test, else x, out and the
+// best point are the first ones again. Returns true if it was kept.
 bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   const SolverOptions& o = ctx.options;
   if (ctx.TimeUp() || ctx.next_iteration > o.termination.max_iterations || !x.has_values ||

@@ -405,11 +405,11 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
         holds_penalty_lp = false;
       }
       const double needed = t.steering_fraction * (h - best_inf);
-      // d = 0 has infeasibility h, so an LP that cannot get below h is
-      // solved to its tolerances only (seen: 5e-6 at h = 2e-12 with many
-      // tiny boxes); what it can reach is then the reference, and a nu
-      // that no longer lowers lin_inf is not raised further (it went to
-      // 1e12, and every later step was rejected down to radius 4e-9).
+      // d = 0 has infeasibility h, so a feasibility LP that cannot get
+      // below h is solved to its tolerances only (seen: 5e-6 at h = 2e-12
+      // with many tiny boxes); what it reaches is then the reference. From
+      // h no nu could meet the demand: it went to 1e12, and every later
+      // step was rejected down to radius 4e-9.
       const double reference = std::max(h, best_inf);
       while (reference - lin_inf < needed && nu < t.max_penalty) {
         nu = std::min(nu * 10.0, t.max_penalty);
