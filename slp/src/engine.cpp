@@ -310,6 +310,27 @@ bool CertifiedFinalPoint(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   return true;
 }
 
+// q evaluates (values and derivatives), is feasible and has an f below
+// `than` by more than rounding: a point the hook's moves may go to.
+bool EvaluatedFeasibleAndLower(SolveContext& ctx, EvaluatedPoint& q, double than) {
+  return ctx.model.EvaluateValues(q) && ctx.model.IsFeasible(q) &&
+         q.f < than - 1e-12 * (1.0 + std::abs(than)) && ctx.model.EvaluateDerivatives(q);
+}
+
+// The iteration record of a move from `from` to the feasible point `to`.
+IterationRecord MoveRecord(SolveContext& ctx, const EvaluatedPoint& to, const EvaluatedPoint& from,
+                           std::string note) {
+  IterationRecord rec;
+  rec.iteration = ctx.next_iteration++;
+  rec.objective = rec.objective_after_reset = to.f;
+  rec.accepted = true;
+  rec.feasible = true;
+  rec.max_violation = ctx.model.MaxViolation(to);
+  rec.step_norm = InfNormDiff(to.x, from.x);
+  rec.note = std::move(note);
+  return rec;
+}
+
 // The trust region on the columns a hook moved and escape_local_rings rings
 // of their neighbours, the rest of p held (RestrictedProblem). A feasible
 // result with a lower f replaces p (evaluated with derivatives) and is
@@ -336,20 +357,13 @@ bool ResolveAroundMove(SolveContext& ctx, EvaluatedPoint& p, const std::vector<i
   if (!r.feasible || r.x.size() != static_cast<std::size_t>(local.num_variables())) return false;
   EvaluatedPoint q;
   q.x = local.Expand(r.x);
-  if (!ctx.model.EvaluateValues(q) || !ctx.model.IsFeasible(q) ||
-      !(q.f < p.f - 1e-12 * (1.0 + std::abs(p.f))) || !ctx.model.EvaluateDerivatives(q))
-    return false;
-  IterationRecord rec;
-  rec.iteration = ctx.next_iteration++;
-  rec.objective = rec.objective_after_reset = q.f;
-  rec.accepted = true;
-  rec.feasible = true;
-  rec.max_violation = ctx.model.MaxViolation(q);
-  rec.step_norm = InfNormDiff(q.x, p.x);
+  if (!EvaluatedFeasibleAndLower(ctx, q, p.f)) return false;
+  IterationRecord rec =
+      MoveRecord(ctx, q, p,
+                 "re-solved around the move (" + std::to_string(local.num_variables()) +
+                     " columns, " + std::to_string(r.iterations) + " iterations)");
   rec.lp_solves = r.lp_solves;
   rec.lp_iterations = r.lp_iterations;
-  rec.note = "re-solved around the move (" + std::to_string(local.num_variables()) + " columns, " +
-             std::to_string(r.iterations) + " iterations)";
   p = std::move(q);
   ctx.OfferBest(p);
   return ctx.Record(rec, p);
@@ -377,18 +391,9 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   } catch (const std::exception&) {
     return false;  // a hook that throws offers nothing
   }
-  if (!moved || other.x.size() != x.x.size() || !ctx.model.EvaluateValues(other) ||
-      !ctx.model.IsFeasible(other) || !(other.f < x.f - 1e-12 * (1.0 + std::abs(x.f))) ||
-      !ctx.model.EvaluateDerivatives(other))
+  if (!moved || other.x.size() != x.x.size() || !EvaluatedFeasibleAndLower(ctx, other, x.f))
     return false;
-  IterationRecord rec;
-  rec.iteration = ctx.next_iteration++;
-  rec.objective = rec.objective_after_reset = other.f;
-  rec.accepted = true;
-  rec.feasible = true;
-  rec.max_violation = ctx.model.MaxViolation(other);
-  rec.step_norm = InfNormDiff(other.x, x.x);
-  rec.note = "left a local minimum (problem hook)";
+  const IterationRecord rec = MoveRecord(ctx, other, x, "left a local minimum (problem hook)");
   // An observer that stops the solve here gets the first point back.
   if (!ctx.Record(rec, other)) return false;
   // The first point, kept in case the solve from the other branch ends

@@ -39,6 +39,16 @@ PathSpec LongShortLong() {
 // over the limit, while near T_2 = 0.3 (the neighbours' speed) it is 0.
 std::vector<double> SlowMiddle() { return {3.0, 3.0, 3.0, 0.75, 0.75, 0.75, 0.75}; }
 
+// The trust region with the engine's defaults (not pathplan's), and up to
+// `escapes` problem-hook moves.
+SolveResult SolveTrustRegion(const PathProblem& problem, int escapes = 2) {
+  SolverOptions o;
+  o.algorithm = Algorithm::kTrustRegion;
+  o.termination.max_iterations = 500;
+  o.trust_region.max_local_minimum_escapes = escapes;
+  return Solve(problem, o);
+}
+
 TEST(BranchJump, MovesAShortSegmentOffItsSlowBranch) {
   const PathProblem problem(LongShortLong());
   std::vector<double> x = SlowMiddle();
@@ -123,18 +133,14 @@ TEST(BranchJump, TrustRegionLeavesTheSlowBranch) {
 // session), 3.6e-4 lower.
 TEST(BranchJump, RandomPathOfSeed60EndsBelowIpopt) {
   const PathProblem problem(GenerateRandomPath(1000, 60), RowForm::kRatio);
-  SolverOptions o;
-  o.algorithm = Algorithm::kTrustRegion;
-  o.termination.max_iterations = 500;
-  const SolveResult r = Solve(problem, o);
+  const SolveResult r = SolveTrustRegion(problem);
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
   EXPECT_TRUE(r.feasible);
   EXPECT_GE(r.local_minima_left, 1);
   EXPECT_LT(r.objective, 3054.80) << r.FullReport();
   EXPECT_LE(problem.MaxRelativeViolation(r.x), 1e-12);
   // Without the hook the solve stays where Ipopt stays.
-  o.trust_region.max_local_minimum_escapes = 0;
-  const SolveResult stay = Solve(problem, o);
+  const SolveResult stay = SolveTrustRegion(problem, /*escapes=*/0);
   ASSERT_EQ(stay.status, SolveStatus::kConverged);
   EXPECT_GT(stay.objective, 3055.0) << stay.FullReport();
 }
@@ -148,10 +154,7 @@ TEST(BranchJump, RandomPathOfSeed60EndsBelowIpopt) {
 // neighbours up (measured, eighteenth session).
 TEST(Neighbourhood, MovesAShortSegmentDownAndItsNeighboursUp) {
   const PathProblem problem(GenerateRandomPath(1000, 34), RowForm::kRatio);
-  SolverOptions o;
-  o.algorithm = Algorithm::kTrustRegion;
-  o.trust_region.max_local_minimum_escapes = 0;
-  const SolveResult stay = Solve(problem, o);
+  const SolveResult stay = SolveTrustRegion(problem, /*escapes=*/0);
   ASSERT_EQ(stay.status, SolveStatus::kConverged) << stay.FullReport();
   EXPECT_GT(stay.objective, 3031.69);
   std::vector<double> x = stay.x;
@@ -175,18 +178,20 @@ TEST(Neighbourhood, MovesAShortSegmentDownAndItsNeighboursUp) {
 }
 
 // With the hook the solve leaves that point and ends at Ipopt's ET or
-// below; the second solve starts with the unmoved columns' boxes settled.
+// below: the engine re-solves the moved segments and their neighbours
+// alone, and that point passes the KKT test.
 TEST(Neighbourhood, RandomPathOfSeed34EndsAtIpoptsEt) {
   const PathProblem problem(GenerateRandomPath(1000, 34), RowForm::kRatio);
-  SolverOptions o;
-  o.algorithm = Algorithm::kTrustRegion;
-  o.termination.max_iterations = 500;
-  const SolveResult r = Solve(problem, o);
+  const SolveResult r = SolveTrustRegion(problem);
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
   EXPECT_TRUE(r.feasible);
   EXPECT_GE(r.local_minima_left, 1);
   EXPECT_LE(r.objective, 3031.679531 * (1.0 + 1e-9)) << r.FullReport();
   EXPECT_LE(problem.MaxRelativeViolation(r.x), 1e-9);
+  bool local = false;
+  for (const IterationRecord& rec : r.history)
+    local = local || rec.note.rfind("re-solved around the move", 0) == 0;
+  EXPECT_TRUE(local);
 }
 
 }  // namespace
