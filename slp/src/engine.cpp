@@ -13,6 +13,7 @@
 #include "kkt.h"
 #include "polish.h"
 #include "restricted_problem.h"
+#include "sparse_kkt.h"
 
 namespace slp {
 namespace internal {
@@ -317,6 +318,14 @@ bool EvaluatedFeasibleAndLower(SolveContext& ctx, EvaluatedPoint& q, double than
          q.f < than - 1e-12 * (1.0 + std::abs(than)) && ctx.model.EvaluateDerivatives(q);
 }
 
+// The columns where a and b differ.
+std::vector<int> ChangedColumns(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<int> changed;
+  for (std::size_t j = 0; j < a.size(); ++j)
+    if (a[j] != b[j]) changed.push_back(static_cast<int>(j));
+  return changed;
+}
+
 // The iteration record of a move from `from` to the feasible point `to`.
 IterationRecord MoveRecord(SolveContext& ctx, const EvaluatedPoint& to, const EvaluatedPoint& from,
                            std::string note) {
@@ -403,9 +412,7 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   const bool first_has_best = ctx.has_best;
   Outcome first_out = out;
   ctx.OfferBest(other);
-  std::vector<int> moved_columns;
-  for (std::size_t j = 0; j < x.x.size(); ++j)
-    if (other.x[j] != x.x[j]) moved_columns.push_back(static_cast<int>(j));
+  std::vector<int> moved_columns = ChangedColumns(other.x, x.x);
   x = std::move(other);
   if (ResolveAroundMove(ctx, x, moved_columns)) {
     // The rest of x was at a KKT point: the re-solved point may be one.
@@ -415,9 +422,7 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
       ++ctx.result.local_minima_left;
       return true;
     }
-    moved_columns.clear();
-    for (std::size_t j = 0; j < x.x.size(); ++j)
-      if (first.x[j] != x.x[j]) moved_columns.push_back(static_cast<int>(j));
+    moved_columns = ChangedColumns(x.x, first.x);
   }
   Outcome again = RunTrustRegion(ctx, x, /*phase1=*/false, &moved_columns);
   if (CertifiedFinalPoint(ctx, x, again)) {

@@ -126,42 +126,4 @@ std::string RestrictedProblem::name() const {
          " columns)";
 }
 
-std::vector<int> ColumnsWithin(const NlpModel& model, const std::vector<int>& seeds, int rings) {
-  const SparsityPattern& pat = model.pattern();
-  // Column -> its entries, built here (once per hook move).
-  std::vector<int> start(static_cast<std::size_t>(model.n()) + 1, 0);
-  for (std::size_t e = 0; e < pat.size(); ++e) ++start[pat.cols[e] + 1];
-  for (int j = 0; j < model.n(); ++j) start[j + 1] += start[j];
-  std::vector<int> entries(pat.size()), fill(start.begin(), start.end() - 1);
-  for (std::size_t e = 0; e < pat.size(); ++e) entries[fill[pat.cols[e]]++] = static_cast<int>(e);
-  const std::vector<int>& rstart = model.row_entry_start();
-  const std::vector<int>& rentries = model.row_entries();
-  std::vector<char> in(static_cast<std::size_t>(model.n()), 0);
-  std::vector<int> layer, all;
-  for (int j : seeds)
-    if (!in[j]) {
-      in[j] = 1;
-      layer.push_back(j);
-      all.push_back(j);
-    }
-  for (int r = 0; r < rings && !layer.empty(); ++r) {
-    std::vector<int> next;
-    for (int j : layer)
-      for (int e = start[j]; e < start[j + 1]; ++e) {
-        const int i = pat.rows[entries[e]];
-        for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
-          const int c = pat.cols[rentries[q]];
-          if (!in[c]) {
-            in[c] = 1;
-            next.push_back(c);
-            all.push_back(c);
-          }
-        }
-      }
-    layer = std::move(next);
-  }
-  std::sort(all.begin(), all.end());
-  return all;
-}
-
 }  // namespace slp::internal

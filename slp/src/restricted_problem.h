@@ -60,9 +60,4 @@ class RestrictedProblem : public Problem {
   mutable std::vector<double> full_, full_values_, full_rows_, full_gradient_;
 };
 
-/// `seeds` and every column within `rings` rows of them (a column shares a
-/// row with one of the previous ring), sorted.
-[[nodiscard]] std::vector<int> ColumnsWithin(const NlpModel& model, const std::vector<int>& seeds,
-                                             int rings);
-
 }  // namespace slp::internal

@@ -107,6 +107,39 @@ ColumnEntries::ColumnEntries(const NlpModel& model) {
   for (std::size_t k = 0; k < pat.size(); ++k) entries[fill[pat.cols[k]]++] = static_cast<int>(k);
 }
 
+std::vector<int> ColumnsWithin(const NlpModel& model, const std::vector<int>& seeds, int rings) {
+  const SparsityPattern& pat = model.pattern();
+  const std::vector<int>& rstart = model.row_entry_start();
+  const std::vector<int>& rentries = model.row_entries();
+  const ColumnEntries columns(model);  // built here: callers are rare (a polish, a hook's move)
+  std::vector<char> in(static_cast<std::size_t>(model.n()), 0);
+  std::vector<int> layer, all;
+  for (int j : seeds)
+    if (!in[static_cast<std::size_t>(j)]) {
+      in[static_cast<std::size_t>(j)] = 1;
+      layer.push_back(j);
+      all.push_back(j);
+    }
+  for (int r = 0; r < rings && !layer.empty(); ++r) {
+    std::vector<int> next;
+    for (int j : layer)
+      for (int e = columns.start[j]; e < columns.start[j + 1]; ++e) {
+        const int i = pat.rows[columns.entries[e]];
+        for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
+          const int c = pat.cols[rentries[q]];
+          if (!in[static_cast<std::size_t>(c)]) {
+            in[static_cast<std::size_t>(c)] = 1;
+            next.push_back(c);
+            all.push_back(c);
+          }
+        }
+      }
+    layer = std::move(next);
+  }
+  std::sort(all.begin(), all.end());
+  return all;
+}
+
 FdHessian::FdHessian(const NlpModel& model, const ColumnEntries& columns)
     : model_(model), columns_(columns) {}
 

@@ -58,6 +58,11 @@ struct ColumnEntries {
   std::vector<int> start, entries;
 };
 
+/// `seeds` and every column within `rings` rows of them (ring r + 1: the
+/// columns sharing a row with ring r), sorted.
+[[nodiscard]] std::vector<int> ColumnsWithin(const NlpModel& model, const std::vector<int>& seeds,
+                                             int rings);
+
 /// Finite-difference Hessian of L = weight f - sum_i y_i g_i over the
 /// columns with fpos[j] >= 0 (fpos maps a column to its index in the
 /// result). Columns are coloured so that no nonlinear row with y_i != 0

@@ -98,33 +98,9 @@ void AdaptScales(const std::vector<double>& from, const std::vector<double>& to,
 // the linear model cannot see (the non-vertex optimum's null space).
 std::vector<char> SettleOutside(const NlpModel& model, const std::vector<int>& frozen, int rings,
                                 double settled, std::vector<double>& scale) {
-  const int n = model.n();
-  const SparsityPattern& pat = model.pattern();
-  const std::vector<int>& rstart = model.row_entry_start();
-  const std::vector<int>& rentries = model.row_entries();
-  const ColumnEntries columns(model);  // built here: a partial polish is rare
-  std::vector<char> keep(static_cast<std::size_t>(n), 0);
-  std::vector<int> layer;
-  for (int j : frozen) {
-    keep[static_cast<std::size_t>(j)] = 1;
-    layer.push_back(j);
-  }
-  for (int r = 0; r < rings; ++r) {
-    std::vector<int> next;
-    for (int j : layer)
-      for (int e = columns.start[j]; e < columns.start[j + 1]; ++e) {
-        const int i = pat.rows[columns.entries[e]];
-        for (int q = rstart[i]; q < rstart[i + 1]; ++q) {
-          const int c = pat.cols[rentries[q]];
-          if (!keep[static_cast<std::size_t>(c)]) {
-            keep[static_cast<std::size_t>(c)] = 1;
-            next.push_back(c);
-          }
-        }
-      }
-    layer = std::move(next);
-  }
-  for (int j = 0; j < n; ++j) scale[j] = keep[static_cast<std::size_t>(j)] ? 1.0 : settled;
+  std::vector<char> keep(static_cast<std::size_t>(model.n()), 0);
+  for (int j : ColumnsWithin(model, frozen, rings)) keep[static_cast<std::size_t>(j)] = 1;
+  for (int j = 0; j < model.n(); ++j) scale[j] = keep[static_cast<std::size_t>(j)] ? 1.0 : settled;
   return keep;
 }
 

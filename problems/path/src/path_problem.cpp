@@ -413,12 +413,16 @@ std::string PathProblem::constraint_name(int i) const {
   return (angular ? "(38)[i=" : "(30)[i=") + std::to_string(j) + "]";
 }
 
-Schedule PathProblem::ToSchedule(std::span<const double> x) const {
-  if (x.size() != static_cast<std::size_t>(num_variables())) {
-    throw std::invalid_argument("PathProblem::ToSchedule: expected " +
-                                std::to_string(num_variables()) +
-                                " values, got " + std::to_string(x.size()));
+void PathProblem::RequireFullSize(std::size_t size, const char* who) const {
+  if (size != static_cast<std::size_t>(num_variables())) {
+    throw std::invalid_argument(std::string("PathProblem::") + who + ": expected " +
+                                std::to_string(num_variables()) + " values, got " +
+                                std::to_string(size));
   }
+}
+
+Schedule PathProblem::ToSchedule(std::span<const double> x) const {
+  RequireFullSize(x.size(), "ToSchedule");
   Schedule s;
   s.segment_times.assign(x.begin(), x.begin() + m_);
   s.blend_half_times.assign(x.begin() + m_, x.end());
@@ -554,11 +558,7 @@ Schedule PathProblem::FeasibleStart() const {
 }
 
 int PathProblem::JumpToFastBranches(std::span<double> x, double max_ratio) const {
-  if (x.size() != static_cast<std::size_t>(num_variables())) {
-    throw std::invalid_argument("PathProblem::JumpToFastBranches: expected " +
-                                std::to_string(num_variables()) + " values, got " +
-                                std::to_string(x.size()));
-  }
+  RequireFullSize(x.size(), "JumpToFastBranches");
   int moved = 0;
   WindowScratch scratch;
   for (int i = 0; i < m_; ++i) {
@@ -666,11 +666,7 @@ bool PathProblem::JumpWindow(std::span<double> x, int first, int width, double m
 }
 
 int PathProblem::SearchNeighbourhoods(std::span<double> x, double max_ratio) const {
-  if (x.size() != static_cast<std::size_t>(num_variables())) {
-    throw std::invalid_argument("PathProblem::SearchNeighbourhoods: expected " +
-                                std::to_string(num_variables()) + " values, got " +
-                                std::to_string(x.size()));
-  }
+  RequireFullSize(x.size(), "SearchNeighbourhoods");
   int moved = 0;
   for (int i = 0; i < m_; ++i) {
     // Only a segment shorter than its neighbours caps both of its blends'
@@ -814,11 +810,7 @@ bool PathProblem::leave_local_minimum(std::span<double> x) const {
 
 double PathProblem::MaxRelativeViolation(std::span<const double> x,
                                          std::string* where) const {
-  if (x.size() != static_cast<std::size_t>(num_variables())) {
-    throw std::invalid_argument("PathProblem::MaxRelativeViolation: expected " +
-                                std::to_string(num_variables()) +
-                                " values, got " + std::to_string(x.size()));
-  }
+  RequireFullSize(x.size(), "MaxRelativeViolation");
   double worst = 0.0;
   std::string worst_name;
   const auto consider = [&](double violation, auto&& name) {

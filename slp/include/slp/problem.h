@@ -115,12 +115,17 @@ class Problem {
   // ---- leaving a local minimum -------------------------------------------
   /// Called by the trust-region method when its stop rule holds at x
   /// (TrustRegionOptions::max_local_minimum_escapes). A problem that knows
-  /// where its feasible set falls apart into branches may move x onto
-  /// another branch and return true. The engine takes the moved point only
-  /// if it evaluates, is feasible and has a lower objective, and then solves
-  /// again from it; if that solve does not end at a point that passes the
-  /// KKT test, the first point is returned. The path problem moves short
-  /// segments off their slow branch (slp::path::PathProblem::JumpToFastBranches).
+  /// where its feasible set falls apart into branches, or of moves a local
+  /// method cannot find, may move x to a lower point and return true;
+  /// change only the entries that must change. The engine takes the moved
+  /// point only if it evaluates, is feasible and has a lower objective,
+  /// re-solves the changed entries and their neighbours alone
+  /// (TrustRegionOptions::escape_local_rings) and, unless that point
+  /// passes the KKT test, the whole problem; if nothing ends at a point
+  /// that passes it, the first point is returned. The path problem moves
+  /// short segments off their slow branch and short segments with their
+  /// neighbours (slp::path::PathProblem::JumpToFastBranches,
+  /// SearchNeighbourhoods).
   virtual bool leave_local_minimum(std::span<double> x) const {
     (void)x;
     return false;

@@ -243,6 +243,8 @@ class PathProblem : public slp::Problem {
   // point of a disconnected lower branch, if there is one (true).
   bool JumpWindow(std::span<double> x, int first, int width, double max_ratio,
                   WindowScratch& scratch) const;
+  // Throws std::invalid_argument naming `who` unless size is 2m+1.
+  void RequireFullSize(std::size_t size, const char* who) const;
   // SearchNeighbourhoods for segment i (true if x moved).
   bool SearchNeighbourhood(std::span<double> x, int i, double max_ratio) const;
   // The largest tau_j that (19)/(20) allow at x: T/K of the shorter
