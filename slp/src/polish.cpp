@@ -115,9 +115,13 @@ struct Candidate {
 struct Blocking {
   std::vector<std::pair<int, int>> cols;
   std::vector<std::pair<int, int>> rows;
+  // Rows a Newton step that stopped converging left far over their
+  // allowance (Polisher::set_report_far_rows); their columns are frozen.
+  std::vector<int> far_rows;
   void clear() {
     cols.clear();
     rows.clear();
+    far_rows.clear();
   }
   [[nodiscard]] bool empty() const { return cols.empty() && rows.empty(); }
 };
@@ -213,11 +217,15 @@ class Polisher {
       }
       if (step > 0 && res <= options_.target) break;
       if (step >= options_.max_newton_steps) break;
-      if (step > 1 && res > 0.5 * previous) break;  // no longer converging
+      if (step > 1 && res > 0.5 * previous) {  // no longer converging
+        if (!have && res > previous) FarRows(p, as, floor, blocking.far_rows);
+        break;
+      }
       // With frozen columns the run is a gamble on the corners left free; a
       // first step that raises the residual lost it on every long path
       // looked at (the 1e5-segment seed-1 file: 5 such runs, each went on to
       // a residual of 2e2 at the next step), so it ends there.
+      if (step == 1 && res > previous && !have) FarRows(p, as, floor, blocking.far_rows);
       if (step == 1 && frozen_ && res > previous) break;
       previous = res;
 
@@ -251,7 +259,34 @@ class Polisher {
     return have;
   }
 
+  /// Whether Run reports the rows a diverging step left far over their
+  /// allowance (Blocking::far_rows): only a caller that freezes them wants
+  /// them.
+  void set_report_far_rows(bool report) { report_far_rows_ = report; }
+
  private:
+  // A Newton step from a point where a few corners have the wrong active
+  // set (still settling) is huge at those corners and right elsewhere: on
+  // the 1e5-segment seed-1 file five polishes failed so, each time with 4-7
+  // rows over by more than 0.1 and the rest by less than 1e-4, the same row
+  // the worst each time, and SLP crept 60 iterations until that corner
+  // settled. The rows over by more than 1e-3 of the worst (and more than
+  // 1e-6) are reported if they are few (at most 1 % of the active rows);
+  // the caller freezes their columns and polishes the rest.
+  void FarRows(const EvaluatedPoint& p, const ActiveSet& as, double floor,
+               std::vector<int>& far) const {
+    far.clear();
+    if (!report_far_rows_) return;
+    double worst = 0.0;
+    for (int i = 0; i < m_; ++i)
+      worst = std::max(worst, model_.RowViolation(i, p.g[i]) - Allowed(i, as, floor));
+    if (!(worst > 0.0) || !std::isfinite(worst)) return;
+    const double cut = std::max(1e-3 * worst, 1e-6);
+    for (int i = 0; i < m_; ++i)
+      if (model_.RowViolation(i, p.g[i]) - Allowed(i, as, floor) > cut) far.push_back(i);
+    if (far.size() > std::max<std::size_t>(1, as.rows.size() / 100)) far.clear();
+  }
+
   void Setup(const ActiveSet& as) {
     const SparsityPattern& pat = model_.pattern();
     fpos_.assign(n_, -1);
@@ -460,6 +495,7 @@ class Polisher {
   std::vector<double> allow_;
   int num_colors_ = 0;
   bool frozen_ = false;  // the active set holds frozen columns (fixed_sign 2)
+  bool report_far_rows_ = false;
 };
 
 /// The active set at x0 (see the file comment).
@@ -622,6 +658,8 @@ int FreezeBlockers(const NlpModel& model, const EvaluatedPoint& x, const Blockin
   for (const auto& [j, side] : blocking.cols) freeze(j);
   for (const auto& [i, side] : blocking.rows)
     for (int r = rstart[i]; r < rstart[i + 1]; ++r) freeze(pat.cols[rentries[r]]);
+  for (int i : blocking.far_rows)
+    for (int r = rstart[i]; r < rstart[i + 1]; ++r) freeze(pat.cols[rentries[r]]);
   for (std::size_t a = 0; a < as.rows.size(); ++a) {
     const int i = as.rows[a];
     for (int r = rstart[i]; r < rstart[i + 1]; ++r)
@@ -658,6 +696,7 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
                              ? options.objective_limit
                              : x.f + 1e-12 * (1.0 + std::abs(x.f));
   Polisher polisher(model, options);
+  polisher.set_report_far_rows(options.freeze_blockers && frozen_columns != nullptr);
   bool found = false;
   EvaluatedPoint best_point;
   KktEstimate best_kkt;
@@ -691,14 +730,15 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
     // on its way, not one that ends at the bound), and trying the bound
     // first took 3e4 segments from 19 to 24 iterations. Blocking rows join
     // the active set first, as without freezing.
-    const bool rows_only = blocking.cols.empty();
-    if (!have && !blocking.empty() && may_freeze && freezes < kMaxFreezes &&
+    const bool rows_only = blocking.cols.empty() && blocking.far_rows.empty();
+    if (!have && (!blocking.empty() || !blocking.far_rows.empty()) && may_freeze &&
+        freezes < kMaxFreezes &&
         !(rows_only && augmentations < kMaxAugmentations)) {
       ++freezes;
       num_frozen += FreezeBlockers(model, x, blocking, as, frozen);
       if (debug)
-        std::fprintf(stderr, "polish: %d columns frozen (%zu blocking columns, %zu rows)\n",
-                     num_frozen, blocking.cols.size(), blocking.rows.size());
+        std::fprintf(stderr, "polish: %d columns frozen (%zu blocking columns, %zu rows, %zu far rows)\n",
+                     num_frozen, blocking.cols.size(), blocking.rows.size(), blocking.far_rows.size());
       if (num_frozen > max_frozen) break;
       --attempt;
       continue;

@@ -772,7 +772,7 @@ TEST(Polish, PartialResultFreezesTheCornerThatBlocks) {
 // residual from 0.71 to 1.69: the frozen run ends there and so does the
 // polish, with nothing (on a 1e5-segment path such runs went on to a
 // residual of 2e2; this one would have recovered, which is the price).
-TEST(Polish, FrozenRunWhoseFirstStepRaisesTheResidualEndsThePolish) {
+static PolishProblem ThreeCorners() {
   PolishProblem prob;
   prob.n = 6;
   prob.xl = {0.1, 0.1, 1.5, 0.1, -10, -10};
@@ -780,8 +780,12 @@ TEST(Polish, FrozenRunWhoseFirstStepRaisesTheResidualEndsThePolish) {
   prob.linear_objective = true;
   prob.f = [](auto x) { return x[0] + x[1] + x[2] + x[3] + x[4] + x[5]; };
   prob.grad = [](auto, auto g) { std::fill(g.begin(), g.end(), 1.0); };
-  const Row line = BlockersLine();
-  prob.rows = {Hyperbola(0, 1), Hyperbola(2, 3), line, Hyperbola(4, 5)};
+  prob.rows = {Hyperbola(0, 1), Hyperbola(2, 3), BlockersLine(), Hyperbola(4, 5)};
+  return prob;
+}
+
+TEST(Polish, FrozenRunWhoseFirstStepRaisesTheResidualEndsThePolish) {
+  PolishProblem prob = ThreeCorners();
   NlpModel model(prob, {});
   ASSERT_EQ(model.error(), "");
   PolishOptions po;
@@ -814,6 +818,37 @@ TEST(Polish, FrozenRunWhoseFirstStepRaisesTheResidualEndsThePolish) {
       EXPECT_LE(calls, 8) << calls;
     }
   }
+}
+
+// The same three corners from C at (2, 1/2), with room for three frozen
+// columns: the frozen run's first step on C overshoots and leaves C's row
+// far over its allowance (1.6; every other row below 1e-8), so C's columns
+// are frozen too, and the run after that settles A: a partial point with
+// B and C held where they were (on a 1e5-segment path five polishes had
+// failed so, always on the same corner, while SLP crept 60 iterations).
+TEST(Polish, RowsADivergingStepLeavesFarOverAreFrozen) {
+  PolishProblem prob = ThreeCorners();
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  PolishOptions po;
+  po.freeze_blockers = true;
+  po.max_frozen_share = 0.5;  // three columns
+  const double a = 1.0 + 1e-4;
+  const Vec start = {a, 1.0 / a, 3.0, 1.0 / 3.0, 2.0, 0.5};
+  EvaluatedPoint x = At(model, start);
+  ASSERT_TRUE(model.IsFeasible(x));
+  KktEstimate after;
+  std::vector<int> frozen;
+  ASSERT_TRUE(PolishKkt(model, x, Certificate(model, x), po, &after, &frozen));
+  std::sort(frozen.begin(), frozen.end());
+  EXPECT_EQ(frozen, (std::vector<int>{2, 4, 5}));
+  EXPECT_NEAR(x.x[0], 1.0, 1e-10);
+  EXPECT_NEAR(x.x[1], 1.0, 1e-10);
+  EXPECT_EQ(x.x[2], 3.0);
+  EXPECT_EQ(x.x[4], 2.0);
+  EXPECT_EQ(x.x[5], 0.5);
+  EXPECT_TRUE(model.IsFeasible(x));
+  EXPECT_LT(x.f, At(model, start).f);
 }
 
 // min x0 + x1 s.t. x0 x1 >= 1 whose value drifts by -3e-12 at each
