@@ -196,6 +196,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.escape_local_rings = ParseInt(k, v);
        }},
+      {{"tr_frozen_rings"},
+       "trust region: rings of neighbours of a partial polish's frozen columns solved alone, 0 = off (default 10)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.frozen_corner_rings = ParseInt(k, v);
+       }},
       {{"tr_second_order"},
        "trust region: EQP step on problems with only linear rows, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

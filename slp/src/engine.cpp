@@ -52,9 +52,9 @@ bool SolveContext::Record(IterationRecord record, const EvaluatedPoint& x) {
   return keep_going;
 }
 
-void SolveContext::OfferBest(const EvaluatedPoint& p) {
+void SolveContext::OfferBest(const EvaluatedPoint& p, double slack) {
   if (!p.has_values || !model.IsFeasible(p)) return;
-  if (!has_best || p.f <= best.f) {
+  if (!has_best || p.f <= best.f + slack) {
     // Values only: the Jacobian is a point's largest part (10 entries per
     // path segment, 11 MB at 1e5 segments, held through every later LP) and
     // the best point is seldom used again; CertifiedBest and Finish evaluate
@@ -299,6 +299,13 @@ bool BestReplaces(const SolveContext& ctx, const EvaluatedPoint& x) {
 // and the result is true.
 bool CertifiedFinalPoint(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   if (out.status != SolveStatus::kConverged || !out.stop_rule_met) return false;
+  // A run that certified its own final iterate (the early polish) may end
+  // up to 1e-12 (relative) above its best point: PolishKkt allows that
+  // much, and OfferBest kept the older point. On a 1e5-segment path that
+  // older point, the start of a solve after a hook's move, then failed
+  // every certificate and the move's 2.3e-6 lower ET was dropped.
+  if (out.kkt_x == x.x && GoodCertificate(ctx, out.kkt))
+    ctx.OfferBest(x, 1e-12 * (1.0 + std::abs(x.f)));
   EvaluatedPoint p = BestReplaces(ctx, x) ? ctx.best : x;
   if (!p.has_values || !ctx.model.IsFeasible(p)) return false;
   if (!p.has_derivatives && !ctx.model.EvaluateDerivatives(p)) return false;
@@ -327,7 +334,7 @@ std::vector<int> ChangedColumns(const std::vector<double>& a, const std::vector<
 }
 
 // The iteration record of a move from `from` to the feasible point `to`.
-IterationRecord MoveRecord(SolveContext& ctx, const EvaluatedPoint& to, const EvaluatedPoint& from,
+IterationRecord MoveRecord(SolveContext& ctx, const EvaluatedPoint& to, std::span<const double> from,
                            std::string note) {
   IterationRecord rec;
   rec.iteration = ctx.next_iteration++;
@@ -335,46 +342,24 @@ IterationRecord MoveRecord(SolveContext& ctx, const EvaluatedPoint& to, const Ev
   rec.accepted = true;
   rec.feasible = true;
   rec.max_violation = ctx.model.MaxViolation(to);
-  rec.step_norm = InfNormDiff(to.x, from.x);
+  rec.step_norm = InfNormDiff(to.x, from);
   rec.note = std::move(note);
   return rec;
 }
 
-// The trust region on the columns a hook moved and escape_local_rings rings
-// of their neighbours, the rest of p held (RestrictedProblem). A feasible
-// result with a lower f replaces p (evaluated with derivatives) and is
+// The moved columns and escape_local_rings rings of their neighbours
+// re-solved alone (SolveAround); a feasible lower result replaces p and is
 // recorded as an iteration; returns true then.
 bool ResolveAroundMove(SolveContext& ctx, EvaluatedPoint& p, const std::vector<int>& moved) {
-  const int rings = ctx.options.trust_region.escape_local_rings;
-  if (rings <= 0 || moved.empty() || ctx.TimeUp() ||
-      ctx.next_iteration > ctx.options.termination.max_iterations)
-    return false;
-  RestrictedProblem local(ctx.model, p.x, ColumnsWithin(ctx.model, moved, rings));
-  SolverOptions o = ctx.options;
-  o.observers.clear();  // the caller's observers see this solve as one iteration
-  o.trust_region.max_local_minimum_escapes = 0;
-  o.termination.time_limit = std::max(0.0, o.termination.time_limit - ctx.Elapsed());
-  SolveResult r;
-  try {
-    r = Solve(local, o, ctx.backend);  // the main LP is loaded afresh after this
-  } catch (const std::exception&) {
-    return false;
-  }
-  ctx.result.lp_solves += r.lp_solves;
-  ctx.result.lp_iterations += r.lp_iterations;
-  ctx.result.lp_seconds += r.lp_seconds;
-  if (!r.feasible || r.x.size() != static_cast<std::size_t>(local.num_variables())) return false;
-  EvaluatedPoint q;
-  q.x = local.Expand(r.x);
-  if (!EvaluatedFeasibleAndLower(ctx, q, p.f)) return false;
-  IterationRecord rec =
-      MoveRecord(ctx, q, p,
-                 "re-solved around the move (" + std::to_string(local.num_variables()) +
-                     " columns, " + std::to_string(r.iterations) + " iterations)");
-  rec.lp_solves = r.lp_solves;
-  rec.lp_iterations = r.lp_iterations;
-  p = std::move(q);
-  ctx.OfferBest(p);
+  const std::vector<double> from = p.x;
+  const LocalSolve s = SolveAround(ctx, p, moved, ctx.options.trust_region.escape_local_rings,
+                                   ctx.model.n(), p.f);
+  if (!s.replaced) return false;
+  IterationRecord rec = MoveRecord(ctx, p, from,
+                                   "re-solved around the move (" + std::to_string(s.columns) +
+                                       " columns, " + std::to_string(s.iterations) + " iterations)");
+  rec.lp_solves = s.lp_solves;
+  rec.lp_iterations = s.lp_iterations;
   return ctx.Record(rec, p);
 }
 
@@ -402,7 +387,7 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   }
   if (!moved || other.x.size() != x.x.size() || !EvaluatedFeasibleAndLower(ctx, other, x.f))
     return false;
-  const IterationRecord rec = MoveRecord(ctx, other, x, "left a local minimum (problem hook)");
+  const IterationRecord rec = MoveRecord(ctx, other, x.x, "left a local minimum (problem hook)");
   // An observer that stops the solve here gets the first point back.
   if (!ctx.Record(rec, other)) return false;
   // The first point, kept in case the solve from the other branch ends
@@ -557,6 +542,51 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
 }
 
 }  // namespace
+
+LocalSolve SolveAround(SolveContext& ctx, EvaluatedPoint& p, const std::vector<int>& seeds,
+                       int rings, int max_columns, double than) {
+  LocalSolve s;
+  if (rings <= 0 || seeds.empty() || ctx.TimeUp() ||
+      ctx.next_iteration > ctx.options.termination.max_iterations)
+    return s;
+  std::vector<int> columns = ColumnsWithin(ctx.model, seeds, rings);
+  if (static_cast<int>(columns.size()) > max_columns) return s;
+  RestrictedProblem local(ctx.model, p.x, std::move(columns));
+  s.columns = local.num_variables();
+  SolverOptions o = ctx.options;
+  o.observers.clear();  // the caller's observers see this solve as one iteration
+  o.trust_region.max_local_minimum_escapes = 0;
+  o.trust_region.frozen_corner_rings = 0;
+  o.termination.time_limit = std::max(0.0, o.termination.time_limit - ctx.Elapsed());
+  SolveResult r;
+  try {
+    r = Solve(local, o, ctx.backend);
+  } catch (const std::exception&) {
+    return s;
+  }
+  s.iterations = r.iterations;
+  s.lp_solves = r.lp_solves;
+  s.lp_iterations = r.lp_iterations;
+  ctx.result.lp_solves += r.lp_solves;
+  ctx.result.lp_iterations += r.lp_iterations;
+  ctx.result.lp_seconds += r.lp_seconds;
+  if (!r.feasible || r.x.size() != static_cast<std::size_t>(local.num_variables())) return s;
+  EvaluatedPoint q;
+  q.x = local.Expand(r.x);
+  if (!EvaluatedFeasibleAndLower(ctx, q, than)) return s;
+  p = std::move(q);
+  ctx.OfferBest(p);
+  s.replaced = true;
+  return s;
+}
+
+bool CertifiedAt(SolveContext& ctx, EvaluatedPoint& p, KktEstimate& certificate) {
+  KktEstimate k = CertifyOrPolish(ctx, p, Outcome{});
+  if (!GoodCertificate(ctx, k)) return false;
+  certificate = std::move(k);
+  return true;
+}
+
 }  // namespace internal
 
 SolveResult Solve(const Problem& problem, const SolverOptions& options) {

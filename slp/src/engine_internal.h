@@ -44,8 +44,8 @@ class SolveContext {
   /// Appends the record to the history (stamping time and point) and calls
   /// the observers. Returns false if one asked to stop.
   [[nodiscard]] bool Record(IterationRecord record, const EvaluatedPoint& x);
-  /// Remembers p if it is feasible and better than the best so far.
-  void OfferBest(const EvaluatedPoint& p);
+  /// Remembers p if it is feasible and its f is at most the best's + slack.
+  void OfferBest(const EvaluatedPoint& p, double slack = 0.0);
   /// options.lp with its time limit cut to what is left of the solve's, so
   /// a long LP cannot overrun termination.time_limit.
   [[nodiscard]] LpSolveOptions LpOptions() const;
@@ -100,6 +100,26 @@ Outcome RunDapa(SolveContext& ctx, EvaluatedPoint& x);
 /// their neighbours.
 Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
                        const std::vector<int>* moved = nullptr);
+/// What SolveAround did.
+struct LocalSolve {
+  int columns = 0;        ///< Columns of the restricted problem; 0: not run.
+  int iterations = 0;     ///< Its iterations.
+  int lp_solves = 0;      ///< Its LP solves.
+  long lp_iterations = 0; ///< Its simplex iterations.
+  bool replaced = false;  ///< p is its result.
+};
+/// The trust region on `seeds` and `rings` rings of their neighbours alone
+/// (RestrictedProblem: every other column held at p), on ctx.backend, so a
+/// caller with an LP loaded there loads it again. Not run when rings <= 0,
+/// seeds is empty, the limits are spent or the columns would be more than
+/// max_columns. A feasible result with f below `than` replaces p
+/// (evaluated with derivatives, offered as the best point).
+LocalSolve SolveAround(SolveContext& ctx, EvaluatedPoint& p, const std::vector<int>& seeds,
+                       int rings, int max_columns, double than);
+/// p passes the KKT test (the cheap certificates, else after a Newton
+/// polish, which may move p): true, with its certificate.
+bool CertifiedAt(SolveContext& ctx, EvaluatedPoint& p, KktEstimate& certificate);
+
 /// Moves x onto the linear rows if it violates them (a box-growing LP).
 Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x);
 

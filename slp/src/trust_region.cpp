@@ -255,8 +255,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
   // The early polish (TrustRegionOptions::early_polish) of the iterate x,
   // whose LP is the last one solved. Sets kkt_point and certificate when x
   // (polished or not) meets the KKT tolerance; the caller relinearizes.
+  bool just_partial = false;  // the last EarlyPolish ended on a partial point
   const auto EarlyPolish = [&](IterationRecord& rec, bool& kkt_point, KktEstimate& certificate) {
     const double polish_start = ctx.Elapsed();
+    just_partial = false;
     PolishOptions po;
     const std::vector<int> lp_rows = LpActiveRows(lp.row_duals());
     if (t.polish_lp_active_rows) po.lp_active_rows = lp_rows;
@@ -328,6 +330,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
         std::fill(last_step.begin(), last_step.end(), 0.0);
         settled_by_partial = true;
         partial_y = polished.y;
+        just_partial = true;
       }
       polish_backoff = 1;
     } else {
@@ -335,6 +338,30 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
     }
     polish_wait = polish_backoff;
     polish_seconds = ctx.Elapsed() - polish_start;
+  };
+  // After a partial polish the rest of x sits at a KKT point of its part:
+  // the frozen corners and frozen_corner_rings rings of neighbours are
+  // solved alone (a small LP; SolveAround), and a point with a lower
+  // penalty function becomes the iterate, the answer if it passes the KKT
+  // test. On the 1e5-segment seed-1 file the full solve had crept 60 more
+  // iterations (0.6 s each) at radii of 1e-3 to 1e-2 until one such corner
+  // settled; the local solve took 1 s. The solve runs on this LP's backend,
+  // so the LP is loaded again after it, from its basis. False if that fails.
+  const auto SolveFrozenCorners = [&](IterationRecord& rec, bool& kkt_point,
+                                      KktEstimate& certificate) -> bool {
+    if (t.frozen_corner_rings <= 0 || phase1 || kkt_point) return true;
+    const LpBasis basis = ctx.backend.SaveBasis();
+    const double phi_x = merit(x);
+    const LocalSolve s = SolveAround(ctx, x, partial_frozen, t.frozen_corner_rings, n / 2, phi_x);
+    if (s.columns == 0) return true;  // not run: the backend still holds this LP
+    if (!lp.Load(x) || !ctx.backend.RestoreBasis(basis)) return false;
+    if (!s.replaced) return true;
+    const std::string what = "frozen corners re-solved (" + std::to_string(s.columns) +
+                             " columns, " + std::to_string(s.iterations) + " iterations)";
+    rec.note += rec.note.empty() ? what : "; " + what;
+    rec.objective = rec.objective_after_reset = x.f;
+    if (CertifiedAt(ctx, x, certificate)) kkt_point = true;
+    return true;
   };
   // The end at a point the early polish certified: its record, then the
   // outcome that carries the certificate.
@@ -469,6 +496,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
         const std::vector<double> x_was = x.x;
         rec.note = "no predicted reduction";
         EarlyPolish(rec, kkt_point, certificate);
+        if (just_partial && !SolveFrozenCorners(rec, kkt_point, certificate)) {
+          outcome = {SolveStatus::kLpFailure, "reloading the LP failed: " + lp.last_error()};
+          break;
+        }
         const bool moved = x.x != x_was;
         if (moved && !lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
         if (kkt_point) {
@@ -663,6 +694,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
           decrease <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
           (--polish_wait <= 0 || stalled) && time_for(polish_seconds)) {
         EarlyPolish(rec, kkt_point, certificate);
+        if (just_partial && !SolveFrozenCorners(rec, kkt_point, certificate)) {
+          outcome = {SolveStatus::kLpFailure, "reloading the LP failed: " + lp.last_error()};
+          break;
+        }
       }
       if (!lp.Relinearize(x)) { outcome = {SolveStatus::kLpFailure, lp.last_error()}; break; }
       if (kkt_point) {

@@ -508,5 +508,81 @@ TEST(TrustRegion, EscapeSettledScaleOutsideZeroOneIsInvalid) {
   }
 }
 
+// 1000 independent corners min x_2k + x_2k+1 s.t. x_2k x_2k+1 >= 1 on
+// [0.1, 10], all but one started 1e-4..7e-4 off their optimum (1, 1); the
+// last, weighted 1e-4 in f, at (2, 0.5). f creeps from the first step, so
+// the early polish runs at once; its Newton step settles every corner but
+// the last, whose step runs through its bound, so that corner is frozen
+// (a partial polish). The frozen corner is then solved alone (two
+// columns) and the point passes the KKT test: the answer.
+SparseSmallProblem ManyCornersOneFar() {
+  SparseSmallProblem p;
+  const int corners = 1000;
+  const int last = corners - 1;
+  constexpr double kWeight = 1e-4;
+  p.n = 2 * corners;
+  p.xl.assign(p.n, 0.1);
+  p.xu.assign(p.n, 10.0);
+  p.x0.resize(p.n);
+  for (int k = 0; k < last; ++k) {
+    const double a = 1.0 + 1e-4 * (1 + k % 7);
+    p.x0[2 * k] = a;
+    p.x0[2 * k + 1] = 1.0 / a;
+  }
+  p.x0[2 * last] = 2.0;
+  p.x0[2 * last + 1] = 0.5;
+  p.linear_objective = true;
+  const int n = p.n;
+  p.f = [n](std::span<const double> x) {
+    double s = 0.0;
+    for (int j = 0; j < n - 2; ++j) s += x[j];
+    return s + kWeight * (x[n - 2] + x[n - 1]);
+  };
+  p.df = [n](std::span<const double>, std::span<double> d) {
+    std::fill(d.begin(), d.end(), 1.0);
+    d[n - 2] = d[n - 1] = kWeight;
+  };
+  for (int k = 0; k < corners; ++k) {
+    p.g.push_back([k](std::span<const double> x) { return x[2 * k] * x[2 * k + 1]; });
+    p.dg.push_back([k](std::span<const double> x, std::span<double> d) {
+      d[2 * k] = x[2 * k + 1];
+      d[2 * k + 1] = x[2 * k];
+    });
+    p.cols.push_back({2 * k, 2 * k + 1});
+    p.linear.push_back(false);
+  }
+  p.gl.assign(corners, 1.0);
+  p.gu.assign(corners, kInfinity);
+  return p;
+}
+
+TEST(TrustRegion, FrozenCornersOfAPartialPolishAreSolvedAlone) {
+  const SparseSmallProblem p = ManyCornersOneFar();
+  const double optimum = 2.0 * 999 + 2e-4;
+  SolverOptions o = Tr();
+  o.trust_region.adaptive_scaling = true;  // partial polishes need it
+  const SolveResult r = Solve(p, o);
+  ASSERT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, optimum, 1e-7);  // 1000 rows each met to 1e-11
+  for (int j = 0; j < p.n; ++j) EXPECT_NEAR(r.x[j], 1.0, 1e-6) << j;
+  bool local = false;
+  for (const IterationRecord& rec : r.history)
+    local = local || rec.note.find("frozen corners re-solved (2 columns") != std::string::npos;
+  EXPECT_TRUE(local) << r.FullReport();
+  // Without it (measured: the radius falls below its minimum at f =
+  // 1998.00025, KKT test failed) no better, and not sooner.
+  o.trust_region.frozen_corner_rings = 0;
+  const SolveResult plain = Solve(p, o);
+  for (const IterationRecord& rec : plain.history)
+    EXPECT_EQ(rec.note.find("frozen corners"), std::string::npos);
+  EXPECT_GE(plain.objective, r.objective - 1e-9);
+  EXPECT_TRUE(plain.status != SolveStatus::kConverged || plain.iterations > r.iterations)
+      << plain.FullReport();
+  o.trust_region.frozen_corner_rings = -1;
+  const SolveResult bad = Solve(p, o);
+  EXPECT_EQ(bad.status, SolveStatus::kInvalidOptions);
+  EXPECT_NE(bad.message.find("frozen_corner_rings"), std::string::npos) << bad.message;
+}
+
 }  // namespace
 }  // namespace slp

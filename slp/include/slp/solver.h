@@ -195,6 +195,14 @@ struct TrustRegionOptions {
   /// Rings of neighbours (columns sharing a row) of the frozen columns that
   /// keep their box after a partial polish.
   int partial_polish_rings = 2;
+  /// After a partial polish, the trust region on its frozen columns and
+  /// this many rings of their neighbours alone (every other column held at
+  /// the polished point: the LP is that small), when that is at most half
+  /// of the columns; a feasible result with a lower penalty function is the
+  /// iterate, and if it passes the KKT test (after a Newton polish if need
+  /// be) it is the answer. On a 1e5-segment path the full solve had crept
+  /// 60 more iterations until the frozen corners settled. 0 skips this.
+  int frozen_corner_rings = 10;
   /// After an accepted infeasible iterate, try a Gauss-Newton projection
   /// onto the violated rows (the restoration of MAP/DAPA). A feasible result
   /// is offered as the best point so far and, if it lowers the penalty
