@@ -155,10 +155,26 @@ Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x) {
     return {SolveStatus::kLpFailure, "loading the LP failed: " + lp.last_error()};
   std::vector<double> lo(model.n()), hi(model.n());
   // Grow a box around x until the linear rows can be met inside it, so the
-  // point found is near the start rather than an arbitrary vertex.
+  // point found is near the start rather than an arbitrary vertex: from ten
+  // times the worst linear-row violation (relative to |x|), and, while the
+  // box is small, no open lower bound approached by more than
+  // open_bound_step_fraction of the distance (f or g is undefined there).
+  // From a box of 1 + |x| a start 1.1e-5 off its linear rows (a partial
+  // polish's point on a 1e5-segment path) went to a vertex with a blend
+  // time on 0, where the rows cannot be evaluated.
+  double violation = 0.0;
+  for (int i = 0; i < model.m(); ++i)
+    if (model.row_is_linear(i)) violation = std::max(violation, model.RowViolation(i, x.g[i]));
+  const double scale = 1.0 + InfNorm(x.x);
+  const double open_fraction = ctx.options.trust_region.open_bound_step_fraction;
   LpStatus status = LpStatus::kInfeasible;
-  for (double radius = 1.0; radius <= 1e12 && status != LpStatus::kOptimal; radius *= 100.0) {
-    BoxAround(model, x.x, radius * (1.0 + InfNorm(x.x)), lo, hi);
+  for (double radius = std::clamp(10.0 * violation / scale, 1e-10, 1.0);
+       radius <= 1e12 && status != LpStatus::kOptimal; radius *= 100.0) {
+    BoxAround(model, x.x, radius * scale, lo, hi);
+    if (radius < 1.0)
+      for (int j = 0; j < model.n(); ++j)
+        if (model.lower_open(j) && x.x[j] > model.x_lower()[j])
+          lo[j] = std::max(lo[j], x.x[j] - open_fraction * (x.x[j] - model.x_lower()[j]));
     if (!lp.SetBox(lo, hi)) break;
     status = lp.Solve(ctx.options.lp);
     if (status != LpStatus::kOptimal && status != LpStatus::kInfeasible) break;

@@ -196,6 +196,29 @@ TEST(TrustRegion, OpenLowerBoundIsNeverReached) {
   EXPECT_EQ(bad, 0) << "evaluated at x <= 0 although its lower bound is open";
 }
 
+// The same problem with a linear row x - y <= -4 - 1e-6 that the start
+// (1, 5) misses by 1e-6 (optimum x = 0.01, y = 4.010001): the linear rows
+// are met first, by an LP with no objective. In a box of 1 + |x| that LP's
+// vertex had x on 0, where the row 1/x cannot be evaluated, and the solve
+// ended there ("the problem cannot be evaluated at the point that
+// satisfies its linear rows"); now the box starts at ten times the
+// violation, and the open bound is kept at a distance.
+TEST(TrustRegion, LinearRowsAreMetNearAnInfeasibleStart) {
+  int bad = 0;
+  SmallProblem p = OpenBoundProblem(&bad);
+  p.open_lower = {true, false};
+  p.g.push_back([](auto x) { return x[0] - x[1]; });
+  p.dg.push_back([](auto, auto d) { d[0] = 1; d[1] = -1; });
+  p.gl.push_back(-kInfinity);
+  p.gu.push_back(-4.0 - 1e-6);
+  p.linear.push_back(true);
+  SolveResult r = Solve(p, Tr());
+  ASSERT_EQ(r.status, SolveStatus::kConverged) << r.FullReport();
+  EXPECT_NEAR(r.objective, 4.010001, 1e-8);
+  EXPECT_NEAR(r.x[0], 0.01, 1e-9);
+  EXPECT_EQ(bad, 0) << "evaluated at x <= 0 although its lower bound is open";
+}
+
 TEST(TrustRegion, ClosedLowerBoundMayBeStepOnto) {
   // The same problem without the declaration: the LP does step onto x = 0
   // (which is what makes the test above meaningful); the solve survives it.
