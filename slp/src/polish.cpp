@@ -118,10 +118,15 @@ struct Blocking {
   // Rows a Newton step that stopped converging left far over their
   // allowance (Polisher::set_report_far_rows); their columns are frozen.
   std::vector<int> far_rows;
+  // Free columns with a nonzero gradient that no active row reaches (no
+  // nonzero Jacobian entry): no multiplier can balance them, so Newton's
+  // method leaves their stationarity residual where it is. Frozen too.
+  std::vector<int> stranded_cols;
   void clear() {
     cols.clear();
     rows.clear();
     far_rows.clear();
+    stranded_cols.clear();
   }
   [[nodiscard]] bool empty() const { return cols.empty() && rows.empty(); }
 };
@@ -219,6 +224,7 @@ class Polisher {
       if (step >= options_.max_newton_steps) break;
       if (step > 1 && res > 0.5 * previous) {  // no longer converging
         if (!have && res > previous) FarRows(p, as, floor, blocking.far_rows);
+        if (res > options_.target) StrandedColumns(p, blocking.stranded_cols);
         break;
       }
       // With frozen columns the run is a gamble on the corners left free; a
@@ -285,6 +291,24 @@ class Polisher {
     for (int i = 0; i < m_; ++i)
       if (model_.RowViolation(i, p.g[i]) - Allowed(i, as, floor) > cut) far.push_back(i);
     if (far.size() > std::max<std::size_t>(1, as.rows.size() / 100)) far.clear();
+  }
+
+  // On the 1e5 seed-3 path, after the far rows' corners were frozen, the
+  // residual stayed at exactly 1 for two steps: a segment time whose only
+  // active row had a zero entry in it (the corner still on its way, no
+  // row of its solution active yet). Reported if few, as far rows are.
+  void StrandedColumns(const EvaluatedPoint& p, std::vector<int>& stranded) const {
+    stranded.clear();
+    if (!report_far_rows_) return;
+    const SparsityPattern& pat = model_.pattern();
+    for (int j : free_) {
+      if (p.gradient[j] == 0.0) continue;
+      bool reached = false;
+      for (int e = columns_.start[j]; e < columns_.start[j + 1] && !reached; ++e)
+        reached = apos_[pat.rows[columns_.entries[e]]] >= 0 && p.jacobian[columns_.entries[e]] != 0.0;
+      if (!reached) stranded.push_back(j);
+    }
+    if (stranded.size() > std::max<std::size_t>(1, free_.size() / 100)) stranded.clear();
   }
 
   void Setup(const ActiveSet& as) {
@@ -660,6 +684,7 @@ int FreezeBlockers(const NlpModel& model, const EvaluatedPoint& x, const Blockin
     for (int r = rstart[i]; r < rstart[i + 1]; ++r) freeze(pat.cols[rentries[r]]);
   for (int i : blocking.far_rows)
     for (int r = rstart[i]; r < rstart[i + 1]; ++r) freeze(pat.cols[rentries[r]]);
+  for (int j : blocking.stranded_cols) freeze(j);
   for (std::size_t a = 0; a < as.rows.size(); ++a) {
     const int i = as.rows[a];
     for (int r = rstart[i]; r < rstart[i + 1]; ++r)
@@ -696,7 +721,9 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
                              ? options.objective_limit
                              : x.f + 1e-12 * (1.0 + std::abs(x.f));
   Polisher polisher(model, options);
-  polisher.set_report_far_rows(options.freeze_blockers && frozen_columns != nullptr);
+  const int max_frozen = static_cast<int>(options.max_frozen_share * n);
+  // Only where a column may be frozen (short problems: none).
+  polisher.set_report_far_rows(options.freeze_blockers && frozen_columns != nullptr && max_frozen > 0);
   bool found = false;
   EvaluatedPoint best_point;
   KktEstimate best_kkt;
@@ -715,7 +742,6 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
   std::vector<char> frozen(static_cast<std::size_t>(n), 0);
   int num_frozen = 0, freezes = 0;
   constexpr int kMaxFreezes = 8;
-  const int max_frozen = static_cast<int>(options.max_frozen_share * n);
   bool partial = false;
   std::vector<char> unsettled;  // of the partial point: frozen, or wrong-signed
   EvaluatedPoint partial_point;
@@ -730,15 +756,21 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
     // on its way, not one that ends at the bound), and trying the bound
     // first took 3e4 segments from 19 to 24 iterations. Blocking rows join
     // the active set first, as without freezing.
-    const bool rows_only = blocking.cols.empty() && blocking.far_rows.empty();
-    if (!have && (!blocking.empty() || !blocking.far_rows.empty()) && may_freeze &&
+    // Far rows and stranded columns (Run) are frozen like blocking columns,
+    // stranded ones also after a run that found a point but did not
+    // converge (its residual held up by them).
+    const bool far = !blocking.far_rows.empty() || !blocking.stranded_cols.empty();
+    const bool rows_only = blocking.cols.empty() && !far;
+    const bool stuck = !have || (!blocking.stranded_cols.empty() && cand.residual > kPartialResidual);
+    if (stuck && (!blocking.empty() || far) && may_freeze &&
         freezes < kMaxFreezes &&
         !(rows_only && augmentations < kMaxAugmentations)) {
       ++freezes;
       num_frozen += FreezeBlockers(model, x, blocking, as, frozen);
       if (debug)
-        std::fprintf(stderr, "polish: %d columns frozen (%zu blocking columns, %zu rows, %zu far rows)\n",
-                     num_frozen, blocking.cols.size(), blocking.rows.size(), blocking.far_rows.size());
+        std::fprintf(stderr, "polish: %d columns frozen (%zu blocking columns, %zu rows, %zu far rows, %zu stranded columns)\n",
+                     num_frozen, blocking.cols.size(), blocking.rows.size(), blocking.far_rows.size(),
+                     blocking.stranded_cols.size());
       if (num_frozen > max_frozen) break;
       --attempt;
       continue;

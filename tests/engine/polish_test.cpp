@@ -851,6 +851,46 @@ TEST(Polish, RowsADivergingStepLeavesFarOverAreFrozen) {
   EXPECT_LT(x.f, At(model, start).f);
 }
 
+// Corner A (1e-4 off its optimum) beside x2 on its way to its bound 0:
+// min x0 + x1 + x2 s.t. x0 x1 >= 1, x2 <= 100 (inactive), from x2 = 5. No
+// active row reaches x2, so no multiplier balances its gradient and the
+// Newton residual stays at 1; x2 is frozen where it is and A is settled:
+// a partial point (on a 1e5-segment path such a segment time, whose only
+// active row had a zero entry in it, had kept the residual at exactly 1).
+TEST(Polish, ColumnsNoActiveRowReachesAreFrozen) {
+  PolishProblem prob;
+  prob.n = 3;
+  prob.xl = {0.1, 0.1, 0.0};
+  prob.xu = {10, 10, 10};
+  prob.linear_objective = true;
+  prob.f = [](auto x) { return x[0] + x[1] + x[2]; };
+  prob.grad = [](auto, auto g) { std::fill(g.begin(), g.end(), 1.0); };
+  Row cap;
+  cap.cols = {2};
+  cap.value = [](auto x) { return x[2]; };
+  cap.gradient = [](auto, auto g) { g[0] = 1.0; };
+  cap.upper = 100.0;
+  cap.linear = true;
+  prob.rows = {Hyperbola(0, 1), cap};
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  const double a = 1.0 + 1e-4;
+  const Vec start = {a, 1.0 / a, 5.0};
+  EvaluatedPoint x = At(model, start);
+  ASSERT_TRUE(model.IsFeasible(x));
+  PolishOptions po;
+  po.freeze_blockers = true;
+  po.max_frozen_share = 0.34;  // one column
+  KktEstimate after;
+  std::vector<int> frozen;
+  ASSERT_TRUE(PolishKkt(model, x, Certificate(model, x), po, &after, &frozen));
+  EXPECT_EQ(frozen, (std::vector<int>{2}));
+  EXPECT_NEAR(x.x[0], 1.0, 1e-10);
+  EXPECT_NEAR(x.x[1], 1.0, 1e-10);
+  EXPECT_EQ(x.x[2], 5.0);
+  EXPECT_LT(x.f, At(model, start).f);
+}
+
 // min x0 + x1 s.t. x0 x1 >= 1 whose value drifts by -3e-12 at each
 // evaluation: a row that cannot be computed closer than a few 1e-12, as on
 // a 1e5-segment path where Newton's method stalled at a residual of 2.3e-12
