@@ -116,7 +116,7 @@ struct Blocking {
   std::vector<std::pair<int, int>> cols;
   std::vector<std::pair<int, int>> rows;
   // Rows a Newton step that stopped converging left far over their
-  // allowance (Polisher::set_report_far_rows); their columns are frozen.
+  // allowance (Polisher::set_report_unsettled); their columns are frozen.
   std::vector<int> far_rows;
   // Free columns with a nonzero gradient that no active row reaches (no
   // nonzero Jacobian entry): no multiplier can balance them, so Newton's
@@ -265,10 +265,9 @@ class Polisher {
     return have;
   }
 
-  /// Whether Run reports the rows a diverging step left far over their
-  /// allowance (Blocking::far_rows): only a caller that freezes them wants
-  /// them.
-  void set_report_far_rows(bool report) { report_far_rows_ = report; }
+  /// Whether Run reports unsettled corners (Blocking::far_rows and
+  /// stranded_cols): only a caller that freezes them wants them.
+  void set_report_unsettled(bool report) { report_unsettled_ = report; }
 
  private:
   // A Newton step from a point where a few corners have the wrong active
@@ -282,7 +281,7 @@ class Polisher {
   void FarRows(const EvaluatedPoint& p, const ActiveSet& as, double floor,
                std::vector<int>& far) const {
     far.clear();
-    if (!report_far_rows_) return;
+    if (!report_unsettled_) return;
     double worst = 0.0;
     for (int i = 0; i < m_; ++i)
       worst = std::max(worst, model_.RowViolation(i, p.g[i]) - Allowed(i, as, floor));
@@ -299,7 +298,7 @@ class Polisher {
   // row of its solution active yet). Reported if few, as far rows are.
   void StrandedColumns(const EvaluatedPoint& p, std::vector<int>& stranded) const {
     stranded.clear();
-    if (!report_far_rows_) return;
+    if (!report_unsettled_) return;
     const SparsityPattern& pat = model_.pattern();
     for (int j : free_) {
       if (p.gradient[j] == 0.0) continue;
@@ -519,7 +518,7 @@ class Polisher {
   std::vector<double> allow_;
   int num_colors_ = 0;
   bool frozen_ = false;  // the active set holds frozen columns (fixed_sign 2)
-  bool report_far_rows_ = false;
+  bool report_unsettled_ = false;
 };
 
 /// The active set at x0 (see the file comment).
@@ -723,7 +722,7 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
   Polisher polisher(model, options);
   const int max_frozen = static_cast<int>(options.max_frozen_share * n);
   // Only where a column may be frozen (short problems: none).
-  polisher.set_report_far_rows(options.freeze_blockers && frozen_columns != nullptr && max_frozen > 0);
+  polisher.set_report_unsettled(options.freeze_blockers && frozen_columns != nullptr && max_frozen > 0);
   bool found = false;
   EvaluatedPoint best_point;
   KktEstimate best_kkt;

@@ -63,17 +63,22 @@ constexpr double kMinScale = 1e-12;
 // the LP put zero-cost blend times tau_j on 0, where the ratio rows divide
 // by tau_j, every such trial failed to evaluate and the one radius of all
 // variables shrank until the solve crept (500 iterations; 23 with the rule).
+void KeepOffOpenBounds(const NlpModel& model, const std::vector<double>& x, double open_fraction,
+                       std::vector<double>& lo) {
+  for (int j = 0; j < model.n(); ++j)
+    if (model.lower_open(j) && x[j] > model.x_lower()[j])
+      lo[j] = std::max(lo[j], x[j] - open_fraction * (x[j] - model.x_lower()[j]));
+}
+
 void ScaledBoxAround(const NlpModel& model, const std::vector<double>& x, double radius,
                      const std::vector<double>& scale, double open_fraction,
                      std::vector<double>& lo, std::vector<double>& hi) {
   for (int j = 0; j < model.n(); ++j) {
     const double r = radius * scale[j];
-    const double lb = model.x_lower()[j];
-    lo[j] = std::max(lb, x[j] - r);
-    if (model.lower_open(j) && x[j] > lb)
-      lo[j] = std::max(lo[j], x[j] - open_fraction * (x[j] - lb));
+    lo[j] = std::max(model.x_lower()[j], x[j] - r);
     hi[j] = std::min(model.x_upper()[j], x[j] + r);
   }
+  KeepOffOpenBounds(model, x, open_fraction, lo);
 }
 
 void AdaptScales(const std::vector<double>& from, const std::vector<double>& to, double radius,
@@ -171,10 +176,7 @@ Outcome SatisfyLinearRows(SolveContext& ctx, EvaluatedPoint& x) {
   for (double radius = std::clamp(10.0 * violation / scale, 1e-10, 1.0);
        radius <= 1e12 && status != LpStatus::kOptimal; radius *= 100.0) {
     BoxAround(model, x.x, radius * scale, lo, hi);
-    if (radius < 1.0)
-      for (int j = 0; j < model.n(); ++j)
-        if (model.lower_open(j) && x.x[j] > model.x_lower()[j])
-          lo[j] = std::max(lo[j], x.x[j] - open_fraction * (x.x[j] - model.x_lower()[j]));
+    if (radius < 1.0) KeepOffOpenBounds(model, x.x, open_fraction, lo);
     if (!lp.SetBox(lo, hi)) break;
     status = lp.Solve(ctx.options.lp);
     if (status != LpStatus::kOptimal && status != LpStatus::kInfeasible) break;
@@ -268,13 +270,39 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
   };
   const double kkt_tol = o.termination.kkt_tolerance;
   const auto kkt_good = [&](const KktEstimate& k) { return MeetsTolerance(k.residuals, kkt_tol); };
+  // After a partial polish the rest of x sits at a KKT point of its part:
+  // the frozen corners and frozen_corner_rings rings of neighbours are
+  // solved alone (a small LP; SolveAround), and a point with a lower
+  // penalty function becomes the iterate, the answer if it passes the KKT
+  // test. On the 1e5-segment seed-1 file the full solve had crept 60 more
+  // iterations (0.6 s each) at radii of 1e-3 to 1e-2 until one such corner
+  // settled; the local solve took 1 s. The solve runs on this LP's backend,
+  // so the LP is loaded again after it, from its basis. False if that fails.
+  const auto SolveFrozenCorners = [&](IterationRecord& rec, bool& kkt_point,
+                                      KktEstimate& certificate) -> bool {
+    if (t.frozen_corner_rings <= 0 || phase1 || kkt_point) return true;
+    const LpBasis basis = ctx.backend.SaveBasis();
+    const double phi_x = merit(x);
+    const LocalSolve s = SolveAround(ctx, x, partial_frozen, t.frozen_corner_rings, n / 2, phi_x);
+    if (s.columns == 0) return true;  // not run: the backend still holds this LP
+    if (!lp.Load(x) || !ctx.backend.RestoreBasis(basis)) return false;
+    if (!s.replaced) return true;
+    const std::string what = "frozen corners re-solved (" + std::to_string(s.columns) +
+                             " columns, " + std::to_string(s.iterations) + " iterations)";
+    rec.note += rec.note.empty() ? what : "; " + what;
+    rec.objective = rec.objective_after_reset = x.f;
+    if (CertifiedAt(ctx, x, certificate)) kkt_point = true;
+    return true;
+  };
   // The early polish (TrustRegionOptions::early_polish) of the iterate x,
-  // whose LP is the last one solved. Sets kkt_point and certificate when x
-  // (polished or not) meets the KKT tolerance; the caller relinearizes.
-  bool just_partial = false;  // the last EarlyPolish ended on a partial point
-  const auto EarlyPolish = [&](IterationRecord& rec, bool& kkt_point, KktEstimate& certificate) {
+  // whose LP is the last one solved, and after a partial point its frozen
+  // corners solved alone. Sets kkt_point and certificate when x (polished
+  // or not) meets the KKT tolerance; the caller relinearizes. False if the
+  // LP could not be loaded again after the frozen corners' solve.
+  const auto EarlyPolish = [&](IterationRecord& rec, bool& kkt_point,
+                               KktEstimate& certificate) -> bool {
     const double polish_start = ctx.Elapsed();
-    just_partial = false;
+    bool partial = false;
     PolishOptions po;
     const std::vector<int> lp_rows = LpActiveRows(lp.row_duals());
     if (t.polish_lp_active_rows) po.lp_active_rows = lp_rows;
@@ -346,7 +374,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
         std::fill(last_step.begin(), last_step.end(), 0.0);
         settled_by_partial = true;
         partial_y = polished.y;
-        just_partial = true;
+        partial = true;
       }
       polish_backoff = 1;
     } else {
@@ -354,30 +382,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
     }
     polish_wait = polish_backoff;
     polish_seconds = ctx.Elapsed() - polish_start;
-  };
-  // After a partial polish the rest of x sits at a KKT point of its part:
-  // the frozen corners and frozen_corner_rings rings of neighbours are
-  // solved alone (a small LP; SolveAround), and a point with a lower
-  // penalty function becomes the iterate, the answer if it passes the KKT
-  // test. On the 1e5-segment seed-1 file the full solve had crept 60 more
-  // iterations (0.6 s each) at radii of 1e-3 to 1e-2 until one such corner
-  // settled; the local solve took 1 s. The solve runs on this LP's backend,
-  // so the LP is loaded again after it, from its basis. False if that fails.
-  const auto SolveFrozenCorners = [&](IterationRecord& rec, bool& kkt_point,
-                                      KktEstimate& certificate) -> bool {
-    if (t.frozen_corner_rings <= 0 || phase1 || kkt_point) return true;
-    const LpBasis basis = ctx.backend.SaveBasis();
-    const double phi_x = merit(x);
-    const LocalSolve s = SolveAround(ctx, x, partial_frozen, t.frozen_corner_rings, n / 2, phi_x);
-    if (s.columns == 0) return true;  // not run: the backend still holds this LP
-    if (!lp.Load(x) || !ctx.backend.RestoreBasis(basis)) return false;
-    if (!s.replaced) return true;
-    const std::string what = "frozen corners re-solved (" + std::to_string(s.columns) +
-                             " columns, " + std::to_string(s.iterations) + " iterations)";
-    rec.note += rec.note.empty() ? what : "; " + what;
-    rec.objective = rec.objective_after_reset = x.f;
-    if (CertifiedAt(ctx, x, certificate)) kkt_point = true;
-    return true;
+    return !partial || SolveFrozenCorners(rec, kkt_point, certificate);
   };
   // The end at a point the early polish certified: its record, then the
   // outcome that carries the certificate.
@@ -511,8 +516,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
         KktEstimate certificate;
         const std::vector<double> x_was = x.x;
         rec.note = "no predicted reduction";
-        EarlyPolish(rec, kkt_point, certificate);
-        if (just_partial && !SolveFrozenCorners(rec, kkt_point, certificate)) {
+        if (!EarlyPolish(rec, kkt_point, certificate)) {
           outcome = {SolveStatus::kLpFailure, "reloading the LP failed: " + lp.last_error()};
           break;
         }
@@ -709,8 +713,7 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
       if (!phase1 && t.polish && t.early_polish &&
           decrease <= 1e-6 * std::max(1.0, std::abs(x.f)) &&
           (--polish_wait <= 0 || stalled) && time_for(polish_seconds)) {
-        EarlyPolish(rec, kkt_point, certificate);
-        if (just_partial && !SolveFrozenCorners(rec, kkt_point, certificate)) {
+        if (!EarlyPolish(rec, kkt_point, certificate)) {
           outcome = {SolveStatus::kLpFailure, "reloading the LP failed: " + lp.last_error()};
           break;
         }
