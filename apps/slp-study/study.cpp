@@ -632,6 +632,15 @@ class StartedProblem final : public slp::Problem {
   slp::EvalStatus jacobian_values(std::span<const double> x, std::span<double> v) const override {
     return inner_.jacobian_values(x, v);
   }
+  slp::EvalStatus constraints_of_rows(std::span<const double> x, std::span<const int> rows,
+                                      std::span<double> g) const override {
+    return inner_.constraints_of_rows(x, rows, g);
+  }
+  slp::EvalStatus jacobian_values_of_rows(std::span<const double> x, std::span<const int> rows,
+                                          std::span<double> v) const override {
+    return inner_.jacobian_values_of_rows(x, rows, v);
+  }
+  bool lower_bound_is_open(int j) const override { return inner_.lower_bound_is_open(j); }
   bool reset(std::span<double> x) const override { return inner_.reset(x); }
   bool leave_local_minimum(std::span<double> x) const override {
     return inner_.leave_local_minimum(x);

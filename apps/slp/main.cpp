@@ -82,23 +82,31 @@ class GuardedProblem final : public slp::Problem {
   EvalStatus jacobian_values(std::span<const double> x, std::span<double> v) const override {
     return Guard("jacobian_values", [&] { return inner_.jacobian_values(x, v); });
   }
+  EvalStatus constraints_of_rows(std::span<const double> x, std::span<const int> rows,
+                                 std::span<double> g) const override {
+    return Guard("constraints_of_rows", [&] { return inner_.constraints_of_rows(x, rows, g); });
+  }
+  EvalStatus jacobian_values_of_rows(std::span<const double> x, std::span<const int> rows,
+                                     std::span<double> v) const override {
+    return Guard("jacobian_values_of_rows",
+                 [&] { return inner_.jacobian_values_of_rows(x, rows, v); });
+  }
+  bool lower_bound_is_open(int j) const override { return inner_.lower_bound_is_open(j); }
   bool reset(std::span<double> x) const override {
-    try {
-      return inner_.reset(x);
-    } catch (const std::exception& e) {
-      Remember("reset", e.what());
-    } catch (...) {
-      Remember("reset", "unknown exception");
-    }
-    return false;
+    return GuardHook("reset", [&] { return inner_.reset(x); });
+  }
+  bool leave_local_minimum(std::span<double> x) const override {
+    return GuardHook("leave_local_minimum", [&] { return inner_.leave_local_minimum(x); });
   }
   std::string name() const override { return inner_.name(); }
   std::string variable_name(int j) const override { return inner_.variable_name(j); }
   std::string constraint_name(int i) const override { return inner_.constraint_name(i); }
 
  private:
-  template <class F>
-  EvalStatus Guard(const char* what, F&& call) const {
+  // call(), or `failed` once it threw (the message is remembered): an
+  // evaluation fails, a hook moved nothing.
+  template <class R, class F>
+  R Guarded(const char* what, R failed, F&& call) const {
     try {
       return call();
     } catch (const std::exception& e) {
@@ -106,7 +114,15 @@ class GuardedProblem final : public slp::Problem {
     } catch (...) {
       Remember(what, "unknown exception");
     }
-    return EvalStatus::kFailed;
+    return failed;
+  }
+  template <class F>
+  EvalStatus Guard(const char* what, F&& call) const {
+    return Guarded(what, EvalStatus::kFailed, call);
+  }
+  template <class F>
+  bool GuardHook(const char* what, F&& call) const {
+    return Guarded(what, false, call);
   }
   void Remember(const char* what, const std::string& message) const {
     if (error_.empty()) error_ = std::string(what) + " threw: " + message;

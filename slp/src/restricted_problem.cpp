@@ -92,7 +92,7 @@ EvalStatus RestrictedProblem::objective_gradient(std::span<const double> x,
 
 EvalStatus RestrictedProblem::constraints(std::span<const double> x, std::span<double> g) const {
   Substitute(x);
-  const EvalStatus s = model_.problem().constraints(full_, full_rows_);
+  const EvalStatus s = model_.problem().constraints_of_rows(full_, rows_, full_rows_);
   if (s != EvalStatus::kOk) return s;
   for (std::size_t r = 0; r < rows_.size(); ++r) g[r] = full_rows_[rows_[r]];
   return s;
@@ -101,7 +101,7 @@ EvalStatus RestrictedProblem::constraints(std::span<const double> x, std::span<d
 EvalStatus RestrictedProblem::jacobian_values(std::span<const double> x,
                                               std::span<double> values) const {
   Substitute(x);
-  const EvalStatus s = model_.problem().jacobian_values(full_, full_values_);
+  const EvalStatus s = model_.problem().jacobian_values_of_rows(full_, rows_, full_values_);
   if (s != EvalStatus::kOk) return s;
   for (std::size_t k = 0; k < entries_.size(); ++k) values[k] = full_values_[entries_[k]];
   return s;

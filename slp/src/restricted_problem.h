@@ -18,8 +18,12 @@ namespace slp::internal {
 
 /// The columns `columns` of model's problem, every other column fixed at
 /// `base`; the rows are those with an entry in one of those columns. Every
-/// evaluation evaluates the whole problem at base with the columns
-/// substituted (O(size of the problem), no allocation after construction).
+/// evaluation substitutes the columns into base and asks the problem for
+/// these rows only (Problem::constraints_of_rows, jacobian_values_of_rows:
+/// O(these rows) where the problem overrides them, as the path problem
+/// does; the whole problem otherwise); no allocation after construction.
+/// On the 1e5-segment seed-1 benchmark a frozen-corner solve of 1905
+/// columns took 2.11 s, 0.41 s with the path problem's rows alone.
 class RestrictedProblem : public Problem {
  public:
   RestrictedProblem(const NlpModel& model, std::vector<double> base, std::vector<int> columns);

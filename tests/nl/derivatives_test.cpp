@@ -351,6 +351,21 @@ TEST(FiniteDifferences, OwningConstructorAndDensePattern) {
   EXPECT_THROW(slp::FiniteDifferenceProblem(std::unique_ptr<slp::Problem>()), std::invalid_argument);
 }
 
+// The adaptor answers for its inner problem's domain: an open lower bound
+// the engine never steps onto (a derivative-free user problem with a log
+// or a division by x_j would be evaluated at x_j = 0 otherwise).
+TEST(FiniteDifferences, OpenLowerBoundsAreTheInnerProblems) {
+  class OpenFirst final : public Banded {
+   public:
+    OpenFirst() : Banded(4) {}
+    bool lower_bound_is_open(int j) const override { return j == 0; }
+  };
+  OpenFirst inner;
+  slp::FiniteDifferenceProblem fd(inner);
+  EXPECT_TRUE(fd.lower_bound_is_open(0));
+  EXPECT_FALSE(fd.lower_bound_is_open(1));
+}
+
 // ---------------------------------------------------------------------------
 // AutoDiff
 // ---------------------------------------------------------------------------

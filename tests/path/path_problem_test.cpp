@@ -219,6 +219,51 @@ TEST(PathProblem, JacobianMatchesFiniteDifferences) {
   }
 }
 
+// The local solves evaluate only the rows through the columns they move
+// (constraints_of_rows, jacobian_values_of_rows): the values of those rows
+// must be the full evaluation's, bit for bit, in every row form, and a
+// point outside the rows' domain must fail as the full evaluation does.
+TEST(PathProblem, SomeRowsAreTheFullEvaluationsBitForBit) {
+  std::mt19937_64 engine(23);
+  for (const PathSpec& spec : {Example(), GenerateRandomPath(1, 1), GenerateRandomPath(3, 2),
+                               GenerateRandomPath(40, 4)}) {
+    for (RowForm form : {RowForm::kPaper, RowForm::kScaled, RowForm::kRatio}) {
+      const PathProblem problem(spec, form);
+      const int m = problem.num_constraints();
+      const SparsityPattern pattern = problem.jacobian_structure();
+      for (int trial = 0; trial < 6; ++trial) {
+        const std::vector<double> x = RandomPoint(problem, engine);
+        std::vector<double> g(m), values(pattern.size());
+        ASSERT_EQ(problem.constraints(x, g), EvalStatus::kOk);
+        ASSERT_EQ(problem.jacobian_values(x, values), EvalStatus::kOk);
+        std::vector<int> rows;  // a random subset, ascending
+        for (int r = 0; r < m; ++r)
+          if (std::bernoulli_distribution(trial == 0 ? 1.0 : 0.3)(engine)) rows.push_back(r);
+        const double stale = std::numeric_limits<double>::quiet_NaN();
+        std::vector<double> some_g(m, stale), some_values(pattern.size(), stale);
+        ASSERT_EQ(problem.constraints_of_rows(x, rows, some_g), EvalStatus::kOk);
+        ASSERT_EQ(problem.jacobian_values_of_rows(x, rows, some_values), EvalStatus::kOk);
+        for (int r : rows) EXPECT_EQ(some_g[r], g[r]) << problem.constraint_name(r);
+        const std::set<int> asked(rows.begin(), rows.end());
+        for (std::size_t e = 0; e < pattern.size(); ++e) {
+          if (asked.count(pattern.rows[e]) != 0) {
+            EXPECT_EQ(some_values[e], values[e]) << problem.constraint_name(pattern.rows[e]);
+          }
+        }
+      }
+      if (form == RowForm::kPaper) continue;
+      // T_1 <= 0: the scaled rows through it cannot be evaluated.
+      std::vector<double> x = RandomPoint(problem, engine);
+      x[problem.segment_time_index(1)] = 0.0;
+      std::vector<double> g(m), values(pattern.size());
+      const std::vector<int> rows = {problem.linear_acceleration_row(0)};
+      EXPECT_EQ(problem.constraints(x, g), EvalStatus::kFailed);
+      EXPECT_EQ(problem.constraints_of_rows(x, rows, g), EvalStatus::kFailed);
+      EXPECT_EQ(problem.jacobian_values_of_rows(x, rows, values), EvalStatus::kFailed);
+    }
+  }
+}
+
 TEST(PathProblem, RowFormsAgreeOnFeasibility) {
   std::mt19937_64 engine(13);
   for (const PathSpec& spec :

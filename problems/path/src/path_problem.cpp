@@ -184,58 +184,88 @@ EvalStatus PathProblem::objective_gradient(std::span<const double> /*x*/,
   return EvalStatus::kOk;
 }
 
+// Blend j's rows: the paper's polynomial forms, or the scaled forms (each
+// row divided by its positive time factor); the ratio form divides those by
+// tau_j (end blends, rows in s) or tau_j^2 (middle blends, rows in s^2), so
+// the row becomes (acceleration / limit) - 1, resp. its square minus 1.
+bool PathProblem::BlendRowValues(const double* t, const double* tau, int j,
+                                 double rows[2]) const {
+  const bool end = j == 0 || j == m_;
+  const int seg = j == 0 ? 0 : m_ - 1;  // an end blend's segment
+  if (form_ == RowForm::kPaper) {
+    if (end) {
+      rows[0] = PaperEnd(t[seg], tau[j], length_[seg], ka_);      // (31), (32)
+      rows[1] = PaperEnd(t[seg], tau[j], angle_[seg], kalpha_);   // (39), (40)
+    } else {
+      const double a = t[j - 1], b = t[j];
+      rows[0] = PaperMiddle(a, b, tau[j], length_sq_[j], length_sq_[j - 1], dot_c_[j],
+                            4.0 * ka_ * ka_);                       // (30)
+      rows[1] = PaperMiddle(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1], dot_r_[j],
+                            4.0 * kalpha_ * kalpha_);               // (38)
+    }
+    return true;
+  }
+  if (end) {
+    if (!(t[seg] > 0.0)) return false;
+    rows[0] = ScaledEnd(t[seg], tau[j], length_[seg], ka_);
+    rows[1] = ScaledEnd(t[seg], tau[j], angle_[seg], kalpha_);
+  } else {
+    const double a = t[j - 1], b = t[j];
+    if (!(a > 0.0) || !(b > 0.0)) return false;
+    rows[0] = VectorMiddle(a, b, tau[j], step_exact_[j], step_exact_[j - 1],
+                           1.0 / (4.0 * ka_ * ka_));
+    rows[1] = VectorMiddle(a, b, tau[j], turn_exact_[j], turn_exact_[j - 1],
+                           1.0 / (4.0 * kalpha_ * kalpha_));
+  }
+  if (form_ == RowForm::kRatio) {
+    if (!(tau[j] > 0.0)) return false;
+    const double scale = end ? tau[j] : tau[j] * tau[j];
+    rows[0] /= scale;
+    rows[1] /= scale;
+  }
+  return true;
+}
+
 EvalStatus PathProblem::constraints(std::span<const double> x,
                                     std::span<double> g) const {
   const double* t = x.data();
   const double* tau = x.data() + m_;
   for (int i = 0; i < m_; ++i) g[i] = (tau[i + 1] - t[i] / k_) * cap_weight_[i];  // (19)
   for (int j = 0; j < m_; ++j) g[m_ + j] = (tau[j] - t[j] / k_) * cap_weight_[j];  // (20)
-
-  int row = 2 * m_;
-  const int last = m_ - 1;
-  if (form_ == RowForm::kPaper) {
-    const double four_ka2 = 4.0 * ka_ * ka_;
-    const double four_kalpha2 = 4.0 * kalpha_ * kalpha_;
-    g[row++] = PaperEnd(t[0], tau[0], length_[0], ka_);      // (31)
-    g[row++] = PaperEnd(t[0], tau[0], angle_[0], kalpha_);   // (39)
-    for (int j = 1; j < m_; ++j) {
-      const double a = t[j - 1], b = t[j];
-      g[row++] = PaperMiddle(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
-                             dot_c_[j], four_ka2);            // (30)
-      g[row++] = PaperMiddle(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
-                             dot_r_[j], four_kalpha2);        // (38)
-    }
-    g[row++] = PaperEnd(t[last], tau[m_], length_[last], ka_);     // (32)
-    g[row++] = PaperEnd(t[last], tau[m_], angle_[last], kalpha_);  // (40)
-  } else {
-    for (int i = 0; i < m_; ++i) {
-      if (!(t[i] > 0.0)) return EvalStatus::kFailed;
-    }
-    const double inv_four_ka2 = 1.0 / (4.0 * ka_ * ka_);
-    const double inv_four_kalpha2 = 1.0 / (4.0 * kalpha_ * kalpha_);
-    g[row++] = ScaledEnd(t[0], tau[0], length_[0], ka_);
-    g[row++] = ScaledEnd(t[0], tau[0], angle_[0], kalpha_);
-    for (int j = 1; j < m_; ++j) {
-      const double a = t[j - 1], b = t[j];
-      g[row++] = VectorMiddle(a, b, tau[j], step_exact_[j], step_exact_[j - 1], inv_four_ka2);
-      g[row++] = VectorMiddle(a, b, tau[j], turn_exact_[j], turn_exact_[j - 1], inv_four_kalpha2);
-    }
-    g[row++] = ScaledEnd(t[last], tau[m_], length_[last], ka_);
-    g[row++] = ScaledEnd(t[last], tau[m_], angle_[last], kalpha_);
-    if (form_ == RowForm::kRatio) {
-      // Divide blend j's rows by tau_j (end blends, rows in s) or tau_j^2
-      // (middle blends, rows in s^2): the row becomes (acceleration /
-      // limit) - 1, resp. its square minus 1.
-      for (int j = 0; j <= m_; ++j) {
-        if (!(tau[j] > 0.0)) return EvalStatus::kFailed;
-        const double scale = (j == 0 || j == m_) ? tau[j] : tau[j] * tau[j];
-        g[linear_acceleration_row(j)] /= scale;
-        g[angular_acceleration_row(j)] /= scale;
-      }
-    }
+  for (int j = 0; j <= m_; ++j) {
+    double rows[2];
+    if (!BlendRowValues(t, tau, j, rows)) return EvalStatus::kFailed;
+    g[linear_acceleration_row(j)] = rows[0];
+    g[angular_acceleration_row(j)] = rows[1];
   }
-  return AllFinite(g.first(static_cast<std::size_t>(row))) ? EvalStatus::kOk
-                                                           : EvalStatus::kFailed;
+  return AllFinite(g.first(static_cast<std::size_t>(num_constraints()))) ? EvalStatus::kOk
+                                                                         : EvalStatus::kFailed;
+}
+
+EvalStatus PathProblem::constraints_of_rows(std::span<const double> x,
+                                            std::span<const int> rows,
+                                            std::span<double> g) const {
+  const double* t = x.data();
+  const double* tau = x.data() + m_;
+  int done = -1;  // the last blend written (its two rows are adjacent)
+  for (int r : rows) {
+    if (r < 2 * m_) {  // (19) for segment r + 1, (20) for segment r - m + 1
+      const int i = r < m_ ? r : r - m_;
+      if (form_ != RowForm::kPaper && !(t[i] > 0.0)) return EvalStatus::kFailed;
+      g[r] = ((r < m_ ? tau[i + 1] : tau[i]) - t[i] / k_) * cap_weight_[i];
+      if (!std::isfinite(g[r])) return EvalStatus::kFailed;
+      continue;
+    }
+    const int j = (r - 2 * m_) / 2;
+    if (j == done) continue;
+    double both[2];
+    if (!BlendRowValues(t, tau, j, both) || !std::isfinite(both[0]) || !std::isfinite(both[1]))
+      return EvalStatus::kFailed;
+    g[linear_acceleration_row(j)] = both[0];
+    g[angular_acceleration_row(j)] = both[1];
+    done = j;
+  }
+  return EvalStatus::kOk;
 }
 
 SparsityPattern PathProblem::jacobian_structure() const {
@@ -265,6 +295,77 @@ SparsityPattern PathProblem::jacobian_structure() const {
   return pattern;
 }
 
+// Blend j's Jacobian values: the forms' gradients, and for the ratio form
+// r = s / tau^p: dr/dT = (ds/dT) / tau^p, dr/dtau = (ds/dtau) / tau^p -
+// p s / tau^{p+1}, with s the scaled row's value.
+bool PathProblem::BlendRowJacobian(const double* t, const double* tau, int j,
+                                   double* v) const {
+  const bool end = j == 0 || j == m_;
+  const int seg = j == 0 ? 0 : m_ - 1;
+  if (form_ == RowForm::kPaper) {
+    if (end) {
+      for (double limit : {ka_, kalpha_}) {
+        const RowGradient2 d = PaperEndGradient(t[seg], tau[j], limit);
+        *v++ = d.dt;
+        *v++ = d.dtau;
+      }
+    } else {
+      const double a = t[j - 1], b = t[j];
+      const RowGradient3 lin = PaperMiddleGradient(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
+                                                   dot_c_[j], 4.0 * ka_ * ka_);
+      const RowGradient3 ang = PaperMiddleGradient(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
+                                                   dot_r_[j], 4.0 * kalpha_ * kalpha_);
+      for (const RowGradient3& d : {lin, ang}) {
+        *v++ = d.da;
+        *v++ = d.db;
+        *v++ = d.dtau;
+      }
+    }
+    return true;
+  }
+  const double inv_four_ka2 = 1.0 / (4.0 * ka_ * ka_);
+  const double inv_four_kalpha2 = 1.0 / (4.0 * kalpha_ * kalpha_);
+  double* const first = v;
+  if (end) {
+    if (!(t[seg] > 0.0)) return false;
+    for (const RowGradient2& d :
+         {ScaledEndGradient(t[seg], length_[seg], ka_), ScaledEndGradient(t[seg], angle_[seg], kalpha_)}) {
+      *v++ = d.dt;
+      *v++ = d.dtau;
+    }
+  } else {
+    const double a = t[j - 1], b = t[j];
+    if (!(a > 0.0) || !(b > 0.0)) return false;
+    const RowGradient3 lin = VectorMiddleGradient(a, b, tau[j], step_[j], step_[j - 1], inv_four_ka2);
+    const RowGradient3 ang = VectorMiddleGradient(a, b, tau[j], turn_[j], turn_[j - 1], inv_four_kalpha2);
+    for (const RowGradient3& d : {lin, ang}) {
+      *v++ = d.da;
+      *v++ = d.db;
+      *v++ = d.dtau;
+    }
+  }
+  if (form_ != RowForm::kRatio) return true;
+  const double p = end ? 1.0 : 2.0;
+  const double scale = end ? tau[j] : tau[j] * tau[j];
+  const int entries = BlendEntries(j);
+  for (int kind = 0; kind < 2; ++kind) {
+    double s_value;
+    if (end) {
+      s_value = kind == 0 ? ScaledEnd(t[seg], tau[j], length_[seg], ka_)
+                          : ScaledEnd(t[seg], tau[j], angle_[seg], kalpha_);
+    } else {
+      s_value = kind == 0 ? VectorMiddle(t[j - 1], t[j], tau[j], step_exact_[j], step_exact_[j - 1],
+                                         inv_four_ka2)
+                          : VectorMiddle(t[j - 1], t[j], tau[j], turn_exact_[j], turn_exact_[j - 1],
+                                         inv_four_kalpha2);
+    }
+    double* row = first + kind * entries;
+    for (int e = 0; e < entries; ++e) row[e] /= scale;
+    row[entries - 1] -= p * s_value / (scale * tau[j]);  // tau_j last
+  }
+  return true;
+}
+
 EvalStatus PathProblem::jacobian_values(std::span<const double> x,
                                         std::span<double> values) const {
   const double* t = x.data();
@@ -276,104 +377,38 @@ EvalStatus PathProblem::jacobian_values(std::span<const double> x,
     *v++ = inv_k * w;
     *v++ = w;
   }
-  const int last = m_ - 1;
-  if (form_ == RowForm::kPaper) {
-    const double four_ka2 = 4.0 * ka_ * ka_;
-    const double four_kalpha2 = 4.0 * kalpha_ * kalpha_;
-    for (double limit : {ka_, kalpha_}) {
-      const RowGradient2 d = PaperEndGradient(t[0], tau[0], limit);
-      *v++ = d.dt;
-      *v++ = d.dtau;
-    }
-    for (int j = 1; j < m_; ++j) {
-      const double a = t[j - 1], b = t[j];
-      const RowGradient3 lin =
-          PaperMiddleGradient(a, b, tau[j], length_sq_[j], length_sq_[j - 1],
-                              dot_c_[j], four_ka2);
-      const RowGradient3 ang =
-          PaperMiddleGradient(a, b, tau[j], angle_sq_[j], angle_sq_[j - 1],
-                              dot_r_[j], four_kalpha2);
-      for (const RowGradient3& d : {lin, ang}) {
-        *v++ = d.da;
-        *v++ = d.db;
-        *v++ = d.dtau;
-      }
-    }
-    for (double limit : {ka_, kalpha_}) {
-      const RowGradient2 d = PaperEndGradient(t[last], tau[m_], limit);
-      *v++ = d.dt;
-      *v++ = d.dtau;
-    }
-  } else {
-    for (int i = 0; i < m_; ++i) {
-      if (!(t[i] > 0.0)) return EvalStatus::kFailed;
-    }
-    const double inv_four_ka2 = 1.0 / (4.0 * ka_ * ka_);
-    const double inv_four_kalpha2 = 1.0 / (4.0 * kalpha_ * kalpha_);
-    const RowGradient2 first[2] = {
-        ScaledEndGradient(t[0], length_[0], ka_),
-        ScaledEndGradient(t[0], angle_[0], kalpha_)};
-    for (const RowGradient2& d : first) {
-      *v++ = d.dt;
-      *v++ = d.dtau;
-    }
-    for (int j = 1; j < m_; ++j) {
-      const double a = t[j - 1], b = t[j];
-      const RowGradient3 lin =
-          VectorMiddleGradient(a, b, tau[j], step_[j], step_[j - 1], inv_four_ka2);
-      const RowGradient3 ang =
-          VectorMiddleGradient(a, b, tau[j], turn_[j], turn_[j - 1], inv_four_kalpha2);
-      for (const RowGradient3& d : {lin, ang}) {
-        *v++ = d.da;
-        *v++ = d.db;
-        *v++ = d.dtau;
-      }
-    }
-    const RowGradient2 final_rows[2] = {
-        ScaledEndGradient(t[last], length_[last], ka_),
-        ScaledEndGradient(t[last], angle_[last], kalpha_)};
-    for (const RowGradient2& d : final_rows) {
-      *v++ = d.dt;
-      *v++ = d.dtau;
-    }
-    if (form_ == RowForm::kRatio) RatioJacobian(t, tau, values);
-  }
-  const std::size_t written = static_cast<std::size_t>(v - values.data());
-  return AllFinite(values.first(written)) ? EvalStatus::kOk
-                                          : EvalStatus::kFailed;
+  for (int j = 0; j <= m_; ++j)
+    if (!BlendRowJacobian(t, tau, j, values.data() + BlendJacobianOffset(j)))
+      return EvalStatus::kFailed;
+  const std::size_t written = BlendJacobianOffset(m_) + 2 * static_cast<std::size_t>(BlendEntries(m_));
+  return AllFinite(values.first(written)) ? EvalStatus::kOk : EvalStatus::kFailed;
 }
 
-// Turns the scaled rows' Jacobian (already in `values`) into the ratio
-// rows': r = s / tau^p, so dr/dT = (ds/dT) / tau^p and
-// dr/dtau = (ds/dtau) / tau^p - p s / tau^{p+1}.
-void PathProblem::RatioJacobian(const double* t, const double* tau,
-                                std::span<double> values) const {
-  const double inv_four_ka2 = 1.0 / (4.0 * ka_ * ka_);
-  const double inv_four_kalpha2 = 1.0 / (4.0 * kalpha_ * kalpha_);
-  std::size_t pos = 4 * static_cast<std::size_t>(m_);  // after (19), (20)
-  const int last = m_ - 1;
-  for (int j = 0; j <= m_; ++j) {
-    const bool end = j == 0 || j == m_;
-    const double p = end ? 1.0 : 2.0;
-    const double scale = end ? tau[j] : tau[j] * tau[j];
-    const int entries = (j > 0 ? 1 : 0) + (j < m_ ? 1 : 0) + 1;
-    for (int kind = 0; kind < 2; ++kind) {
-      double s_value;
-      if (end) {
-        const int seg = j == 0 ? 0 : last;
-        s_value = kind == 0 ? ScaledEnd(t[seg], tau[j], length_[seg], ka_)
-                            : ScaledEnd(t[seg], tau[j], angle_[seg], kalpha_);
-      } else {
-        s_value = kind == 0 ? VectorMiddle(t[j - 1], t[j], tau[j], step_exact_[j], step_exact_[j - 1],
-                                           inv_four_ka2)
-                            : VectorMiddle(t[j - 1], t[j], tau[j], turn_exact_[j], turn_exact_[j - 1],
-                                           inv_four_kalpha2);
-      }
-      for (int e = 0; e < entries; ++e) values[pos + e] /= scale;
-      values[pos + entries - 1] -= p * s_value / (scale * tau[j]);  // tau_j last
-      pos += entries;
+EvalStatus PathProblem::jacobian_values_of_rows(std::span<const double> x,
+                                                std::span<const int> rows,
+                                                std::span<double> values) const {
+  const double* t = x.data();
+  const double* tau = x.data() + m_;
+  const double inv_k = -1.0 / k_;
+  int done = -1;
+  for (int r : rows) {
+    if (r < 2 * m_) {
+      const int i = r < m_ ? r : r - m_;
+      if (form_ != RowForm::kPaper && !(t[i] > 0.0)) return EvalStatus::kFailed;
+      const double w = cap_weight_[static_cast<std::size_t>(i)];
+      values[2 * static_cast<std::size_t>(r)] = inv_k * w;
+      values[2 * static_cast<std::size_t>(r) + 1] = w;
+      continue;
     }
+    const int j = (r - 2 * m_) / 2;
+    if (j == done) continue;
+    double* v = values.data() + BlendJacobianOffset(j);
+    if (!BlendRowJacobian(t, tau, j, v) ||
+        !AllFinite(std::span<const double>(v, 2 * static_cast<std::size_t>(BlendEntries(j)))))
+      return EvalStatus::kFailed;
+    done = j;
   }
+  return EvalStatus::kOk;
 }
 
 bool PathProblem::reset(std::span<double> x) const {

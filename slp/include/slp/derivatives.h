@@ -206,6 +206,9 @@ class FiniteDifferenceProblem final : public Problem {
   [[nodiscard]] bool objective_is_linear() const override {
     return inner_.objective_is_linear();
   }
+  [[nodiscard]] bool lower_bound_is_open(int j) const override {
+    return inner_.lower_bound_is_open(j);
+  }
   [[nodiscard]] EvalStatus objective(std::span<const double> x, double& f) const override;
   [[nodiscard]] EvalStatus objective_gradient(std::span<const double> x,
                                               std::span<double> gradient) const override;

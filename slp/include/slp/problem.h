@@ -101,6 +101,33 @@ class Problem {
   [[nodiscard]] virtual EvalStatus jacobian_values(
       std::span<const double> x, std::span<double> values) const = 0;
 
+  // ---- some rows only (optional) -----------------------------------------
+  /// Writes g_i(x) into g[i] for every i in `rows` (ascending, distinct); g
+  /// has length m, and entries of other rows may be written too. kFailed if
+  /// x is outside the domain of these rows. The engine's local solves (a
+  /// few columns of a large problem moved, the rest held: after a problem
+  /// hook's move or a partial polish) ask only for the rows through the
+  /// columns they move. The default evaluates every row; a problem whose
+  /// rows each depend on a few columns overrides it and the local solve
+  /// costs O(its size) instead of O(the problem's) per evaluation. An
+  /// override must give the same values, bit for bit, as constraints().
+  [[nodiscard]] virtual EvalStatus constraints_of_rows(std::span<const double> x,
+                                                       std::span<const int> rows,
+                                                       std::span<double> g) const {
+    (void)rows;
+    return constraints(x, g);
+  }
+  /// The same for the Jacobian: writes the values of every entry in one of
+  /// `rows` at its position (jacobian_structure() order) in values (length
+  /// nnz); entries of other rows may be written too. The default evaluates
+  /// them all.
+  [[nodiscard]] virtual EvalStatus jacobian_values_of_rows(std::span<const double> x,
+                                                           std::span<const int> rows,
+                                                           std::span<double> values) const {
+    (void)rows;
+    return jacobian_values(x, values);
+  }
+
   // ---- reset hook ---------------------------------------------------------
   /// Called after each accepted iterate when resets are enabled. The problem
   /// may move x (as the paper's "lines of indifference" do) and returns true

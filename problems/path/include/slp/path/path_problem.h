@@ -118,6 +118,14 @@ class PathProblem : public slp::Problem {
   [[nodiscard]] SparsityPattern jacobian_structure() const override;
   [[nodiscard]] EvalStatus jacobian_values(
       std::span<const double> x, std::span<double> values) const override;
+  /// Rows (19)/(20) and the blends' rows of `rows` only (a blend's two rows
+  /// together), the same values as constraints() / jacobian_values().
+  [[nodiscard]] EvalStatus constraints_of_rows(std::span<const double> x,
+                                               std::span<const int> rows,
+                                               std::span<double> g) const override;
+  [[nodiscard]] EvalStatus jacobian_values_of_rows(std::span<const double> x,
+                                                   std::span<const int> rows,
+                                                   std::span<double> values) const override;
   /// Step 5' (lines of indifference): tau_0 = T_1/K, tau_m = T_m/K,
   /// tau_j = min(T_j, T_{j+1})/K. Returns true if any tau changed. From a
   /// feasible point this only lengthens blends, so the point stays feasible.
@@ -231,8 +239,19 @@ class PathProblem : public slp::Problem {
                                             std::string* where = nullptr) const;
 
  private:
-  // kRatio: converts the scaled rows' Jacobian in `values` in place.
-  void RatioJacobian(const double* t, const double* tau, std::span<double> values) const;
+  // Blend j's two acceleration rows (linear, angular) in this form; false
+  // where they cannot be evaluated (scaled forms: a neighbouring T <= 0;
+  // ratio form: also tau_j <= 0). Finiteness is the caller's check.
+  bool BlendRowValues(const double* t, const double* tau, int j, double rows[2]) const;
+  // Their Jacobian values, the linear row's entries first, each row's in
+  // pattern order (T_j, T_{j+1}, tau_j as present): BlendEntries(j) each.
+  bool BlendRowJacobian(const double* t, const double* tau, int j, double* values) const;
+  // Entries of each of blend j's rows (2 at the end blends, else 3) and the
+  // position of the blend's first entry in the Jacobian.
+  [[nodiscard]] int BlendEntries(int j) const { return (j > 0 ? 1 : 0) + (j < m_ ? 1 : 0) + 1; }
+  [[nodiscard]] std::size_t BlendJacobianOffset(int j) const {
+    return 4 * static_cast<std::size_t>(m_) + (j == 0 ? 0 : 4 + 6 * static_cast<std::size_t>(j - 1));
+  }
   // JumpToFastBranches: windows of up to this many consecutive segments
   // move together (a short run on its slow branch moves as one).
   static constexpr int kMaxJumpWidth = 3;
