@@ -82,6 +82,37 @@ TEST(BranchJump, TighterRatioKeepsTheBlendsBelowIt) {
   EXPECT_NEAR(x[1], edge, 1e-9);
 }
 
+// 50 cm along x, 5 cm along x, 5 cm at 10 degrees, 50 cm at 10 degrees:
+// the two short segments leave their slow branch together (neither can
+// alone: the corner between them would need the other's speed), and the
+// lower edge of their fast branch is the corner's: at T for both, its
+// acceleration is 2 (5/T) sin 5deg / (2 T/4) = 20 sin 5deg / T^2, the
+// limit 20 at T = sqrt(sin 5deg). JumpWindow skips the factors a corner
+// inside the window rules out (its acceleration goes as 1/factor^2); the
+// edge must still be found where it is.
+TEST(BranchJump, TwoShortSegmentsMoveTogetherToTheirCornersEdge) {
+  const double turn = 10.0 * std::acos(-1.0) / 180.0;
+  const Vector3d along(std::cos(turn), std::sin(turn), 0.0);
+  PathSpec s;
+  s.name = "long-short-corner-short-long";
+  s.positions = {Vector3d(0, 0, 0), Vector3d(50, 0, 0), Vector3d(55, 0, 0),
+                 Vector3d(55, 0, 0) + 5.0 * along, Vector3d(55, 0, 0) + 55.0 * along};
+  s.axes = std::vector<Vector3d>(4, Vector3d::UnitZ());
+  s.angles = {0.0, 0.0, 0.0, 0.0};
+  s.limits = {40.0, 20.0, 1.0, 1.0};
+  const PathProblem problem(s);
+  std::vector<double> x = {3.0, 3.0, 3.0, 3.0, 0.75, 0.75, 0.75, 0.75, 0.75};
+  ASSERT_EQ(problem.MaxRelativeViolation(x), 0.0);
+  EXPECT_EQ(problem.JumpToFastBranches(x, 1.0), 1);
+  const double edge = std::sqrt(std::sin(turn / 2.0));
+  EXPECT_NEAR(x[1], edge, 1e-9);
+  EXPECT_NEAR(x[2], edge, 1e-9);
+  EXPECT_EQ(x[0], 3.0);
+  EXPECT_EQ(x[3], 3.0);
+  for (int j = 1; j <= 3; ++j) EXPECT_NEAR(x[4 + j], edge / 4.0, 1e-12) << "tau_" << j;
+  EXPECT_LE(problem.MaxRelativeViolation(x), 1e-12);
+}
+
 TEST(BranchJump, WrongSizeIsAClearError) {
   const PathProblem problem(LongShortLong());
   std::vector<double> x(3, 1.0);

@@ -668,12 +668,30 @@ bool PathProblem::JumpWindow(std::span<double> x, int first, int width, double m
     speed_match(angle_[last], now.back(), angle_[last + 1], x[last + 1]);
   }
   std::sort(candidates.begin(), candidates.end());
+  // A blend inside the window (between two of its segments) has its
+  // velocity change scaled by 1/factor and its tau, at its cap, by factor:
+  // its accelerations go as 1/factor^2, so no factor below
+  // sqrt(acceleration at factor 1 / allowed) is feasible. Those candidates
+  // are not tried (with a margin far above rounding, so the answer is the
+  // same): at 1e5 segments the windows of 2 and 3 segments were two thirds
+  // of the hook's 1.3 s.
+  double least = 0.0;
+  for (int j = first + 1; j <= last; ++j) {
+    const double kept = x[m_ + j];
+    x[m_ + j] = TauCap(x, j);
+    double linear = 0.0, angular = 0.0;
+    BlendAccelerations(x, j, linear, angular);
+    x[m_ + j] = kept;
+    least = std::max({least, std::sqrt(linear / (max_ratio * ka_)),
+                      std::sqrt(angular / (max_ratio * kalpha_))});
+  }
+  least *= 1.0 - 1e-9;
   // The lowest feasible candidate, and whether an infeasible one lies
   // between it and the current times: only then is it another branch (a
   // lower time connected to the current one is the optimizer's to find).
   std::size_t lowest_feasible = candidates.size();
   for (std::size_t k = 0; k < candidates.size(); ++k)
-    if (feasible_at(candidates[k])) {
+    if (!(candidates[k] < least) && feasible_at(candidates[k])) {
       lowest_feasible = k;
       break;
     }
