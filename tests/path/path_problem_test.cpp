@@ -260,6 +260,11 @@ TEST(PathProblem, SomeRowsAreTheFullEvaluationsBitForBit) {
       EXPECT_EQ(problem.constraints(x, g), EvalStatus::kFailed);
       EXPECT_EQ(problem.constraints_of_rows(x, rows, g), EvalStatus::kFailed);
       EXPECT_EQ(problem.jacobian_values_of_rows(x, rows, values), EvalStatus::kFailed);
+      // A row that does not exist is refused, not read past.
+      const std::vector<int> bad = {m};
+      EXPECT_EQ(problem.constraints_of_rows(RandomPoint(problem, engine), bad, g), EvalStatus::kFailed);
+      EXPECT_EQ(problem.jacobian_values_of_rows(RandomPoint(problem, engine), bad, values),
+                EvalStatus::kFailed);
     }
   }
 }

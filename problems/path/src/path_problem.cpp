@@ -249,6 +249,7 @@ EvalStatus PathProblem::constraints_of_rows(std::span<const double> x,
   const double* tau = x.data() + m_;
   int done = -1;  // the last blend written (its two rows are adjacent)
   for (int r : rows) {
+    if (r < 0 || r >= num_constraints()) return EvalStatus::kFailed;
     if (r < 2 * m_) {  // (19) for segment r + 1, (20) for segment r - m + 1
       const int i = r < m_ ? r : r - m_;
       if (form_ != RowForm::kPaper && !(t[i] > 0.0)) return EvalStatus::kFailed;
@@ -392,6 +393,7 @@ EvalStatus PathProblem::jacobian_values_of_rows(std::span<const double> x,
   const double inv_k = -1.0 / k_;
   int done = -1;
   for (int r : rows) {
+    if (r < 0 || r >= num_constraints()) return EvalStatus::kFailed;
     if (r < 2 * m_) {
       const int i = r < m_ ? r : r - m_;
       if (form_ != RowForm::kPaper && !(t[i] > 0.0)) return EvalStatus::kFailed;

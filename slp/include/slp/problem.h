@@ -104,7 +104,7 @@ class Problem {
   // ---- some rows only (optional) -----------------------------------------
   /// Writes g_i(x) into g[i] for every i in `rows` (ascending, distinct); g
   /// has length m, and entries of other rows may be written too. kFailed if
-  /// x is outside the domain of these rows. The engine's local solves (a
+  /// x is outside the domain of these rows (or a row is out of range). The engine's local solves (a
   /// few columns of a large problem moved, the rest held: after a problem
   /// hook's move or a partial polish) ask only for the rows through the
   /// columns they move. The default evaluates every row; a problem whose
