@@ -133,6 +133,17 @@ Row Hyperbola(int a, int b, double scale = 1.0) {  // scale * x_a * x_b >= scale
   return r;
 }
 
+/// x_col <= upper (linear).
+Row UpperCap(int col, double upper) {
+  Row cap;
+  cap.cols = {col};
+  cap.value = [=](auto x) { return x[col]; };
+  cap.gradient = [](auto, auto g) { g[0] = 1.0; };
+  cap.upper = upper;
+  cap.linear = true;
+  return cap;
+}
+
 /// x2 + 4 x3 >= 4.2 (linear): inactive at (3, 1/3) but in the way of the
 /// Newton step that takes x2 below its bound 1.5 (the blocking corner of
 /// the partial-polish tests).
@@ -459,13 +470,7 @@ TEST(Polish, RowTheLpHeldActiveJoinsTheActiveSet) {
 // again, which ends at the optimum (sqrt(3)/2, 1/2) with both rows active.
 TEST(Polish, BlockingRowJoinsTheActiveSet) {
   PolishProblem prob = DiscProblem(2.0);
-  Row cap;
-  cap.cols = {1};
-  cap.value = [](auto x) { return x[1]; };
-  cap.gradient = [](auto, auto g) { g[0] = 1.0; };
-  cap.upper = 0.5;
-  cap.linear = true;
-  prob.rows.push_back(cap);
+  prob.rows.push_back(UpperCap(1, 0.5));
   NlpModel model(prob, {});
   ASSERT_EQ(model.error(), "");
   EvaluatedPoint x = At(model, {0.99, std::sqrt(1.0 - 0.99 * 0.99) - 1e-12});
@@ -865,13 +870,7 @@ TEST(Polish, ColumnsNoActiveRowReachesAreFrozen) {
   prob.linear_objective = true;
   prob.f = [](auto x) { return x[0] + x[1] + x[2]; };
   prob.grad = [](auto, auto g) { std::fill(g.begin(), g.end(), 1.0); };
-  Row cap;
-  cap.cols = {2};
-  cap.value = [](auto x) { return x[2]; };
-  cap.gradient = [](auto, auto g) { g[0] = 1.0; };
-  cap.upper = 100.0;
-  cap.linear = true;
-  prob.rows = {Hyperbola(0, 1), cap};
+  prob.rows = {Hyperbola(0, 1), UpperCap(2, 100.0)};
   NlpModel model(prob, {});
   ASSERT_EQ(model.error(), "");
   const double a = 1.0 + 1e-4;
