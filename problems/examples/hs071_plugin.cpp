@@ -17,13 +17,19 @@
 //     --throw-after N          (analytic only) the objective throws
 //                              std::runtime_error after N evaluations, to
 //                              exercise the caller's error path
+//     --record FILE            (analytic only) each call of the optional
+//                              lower_bound_is_open and leave_local_minimum
+//                              appends a line to FILE (both answer "no"),
+//                              to check that a host forwards them
 //
 // The entry points are written out by hand below to show the C interface;
 // a plug-in with one problem class can use SLP_DEFINE_PLUGIN(Class) instead.
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "slp/derivatives.h"
 #include "slp/plugin.h"
@@ -78,8 +84,19 @@ class Hs071Base : public slp::Problem {
 // 1. Hand-written derivatives.
 class Hs071Analytic final : public Hs071Base {
  public:
-  Hs071Analytic(bool wrong_jacobian, long throw_after)
-      : wrong_(wrong_jacobian), throw_after_(throw_after) {}
+  Hs071Analytic(bool wrong_jacobian, long throw_after, std::string record)
+      : wrong_(wrong_jacobian), throw_after_(throw_after), record_(std::move(record)) {}
+  // With --record the optional calls leave a line in the file (and change
+  // nothing): what a host that wraps the problem forwards is seen there.
+  bool lower_bound_is_open(int j) const override {
+    Record("lower_bound_is_open " + std::to_string(j));
+    return false;
+  }
+  bool leave_local_minimum(std::span<double> x) const override {
+    (void)x;
+    Record("leave_local_minimum");
+    return false;
+  }
   slp::EvalStatus objective(std::span<const double> x, double& f) const override {
     if (throw_after_ >= 0 && ++calls_ > throw_after_) {
       throw std::runtime_error("hs071: deliberate failure after " +
@@ -109,8 +126,14 @@ class Hs071Analytic final : public Hs071Base {
   }
 
  private:
+  void Record(const std::string& line) const {
+    if (record_.empty()) return;
+    std::ofstream(record_, std::ios::app) << line << '\n';
+  }
+
   bool wrong_;
   long throw_after_;
+  std::string record_;
   mutable long calls_ = 0;
 };
 
@@ -161,6 +184,7 @@ slp::Problem* Create(int argc, const char* const* argv) {
   std::string derivatives = "analytic";
   bool wrong = false;
   long throw_after = -1;
+  std::string record;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--derivatives" && i + 1 < argc) {
@@ -171,16 +195,19 @@ slp::Problem* Create(int argc, const char* const* argv) {
       wrong = true;
     } else if (a == "--throw-after" && i + 1 < argc) {
       throw_after = std::stol(argv[++i]);
+    } else if (a == "--record" && i + 1 < argc) {
+      record = argv[++i];
     } else {
       throw std::invalid_argument("hs071 plug-in: unknown argument '" + a +
                                   "' (use --derivatives analytic|autodiff|fd, "
-                                  "--wrong-jacobian, --throw-after N)");
+                                  "--wrong-jacobian, --throw-after N, --record FILE)");
     }
   }
-  if (derivatives == "analytic") return new Hs071Analytic(wrong, throw_after);
-  if (wrong || throw_after >= 0) {
+  if (derivatives == "analytic") return new Hs071Analytic(wrong, throw_after, record);
+  if (wrong || throw_after >= 0 || !record.empty()) {
     throw std::invalid_argument(
-        "hs071 plug-in: --wrong-jacobian and --throw-after need analytic derivatives");
+        "hs071 plug-in: --wrong-jacobian, --throw-after and --record need analytic "
+        "derivatives");
   }
   if (derivatives == "autodiff") return MakeAutoDiff();
   if (derivatives == "fd") {

@@ -363,6 +363,29 @@ TEST(App, CheckDerivativesExitsZeroOrThree) {
   EXPECT_EQ(j.at("derivative_check").at("worst").at(0).at("col"), 3);
 }
 
+// The app wraps the plug-in's problem to turn its exceptions into errors;
+// the wrapper must pass on the optional calls too (it once dropped
+// lower_bound_is_open and leave_local_minimum, so a plug-in's open bounds
+// and hook were silently ignored through the app).
+TEST(App, PluginOptionalCallsReachThePlugin) {
+  const std::string record = ScratchDir("cli") + "/hs071-calls.txt";
+  std::filesystem::remove(record);
+  RunResult r = RunSlp({"--plugin", SLP_EXAMPLE_PLUGIN, "--plugin-args", "--record " + record,
+                        "-q"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  ASSERT_TRUE(std::filesystem::exists(record));
+  const std::string calls = ReadFileText(record);
+  for (int j = 0; j < 4; ++j)
+    EXPECT_NE(calls.find("lower_bound_is_open " + std::to_string(j) + "\n"), std::string::npos)
+        << calls;
+  EXPECT_NE(calls.find("leave_local_minimum\n"), std::string::npos) << calls;
+  // The record needs the analytic variant: a clear error otherwise.
+  r = RunSlp({"--plugin", SLP_EXAMPLE_PLUGIN, "--plugin-args",
+              "--derivatives fd --record " + record});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("need analytic derivatives"), std::string::npos) << r.err;
+}
+
 TEST(App, PluginSolvesFromTheCommandLine) {
   const std::string out = ScratchDir("cli") + "/hs071.json";
   RunResult r = RunSlp({"--plugin", SLP_EXAMPLE_PLUGIN, "--plugin-args", "--derivatives autodiff",
