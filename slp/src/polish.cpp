@@ -474,6 +474,28 @@ class Polisher {
     return true;
   }
 
+  /// An upper bound on the entries NewtonStep writes: the Hessian's (its
+  /// curvature from the active nonlinear rows; the objective's, dense when
+  /// it is nonlinear, is left to grow) and twice the active rows' free
+  /// Jacobian entries.
+  std::size_t EntryBound(const std::vector<double>& y, const ActiveSet& as) const {
+    const SparsityPattern& pat = model_.pattern();
+    const std::vector<int>& rstart = model_.row_entry_start();
+    std::size_t bound = 0;
+    if (num_colors_ > 0) {
+      for (int j : free_) {
+        if (color_[j] < 0) continue;
+        for (int e = columns_.start[j]; e < columns_.start[j + 1]; ++e) {
+          const int i = pat.rows[columns_.entries[e]];
+          if (nonlinear_active_[i] && y[i] != 0.0)
+            bound += 2 * static_cast<std::size_t>(rstart[i + 1] - rstart[i]);
+        }
+      }
+    }
+    for (const int i : as.rows) bound += 2 * static_cast<std::size_t>(rstart[i + 1] - rstart[i]);
+    return bound;
+  }
+
   /// Solves the KKT system at (p, y); d has |F| entries, y_new |A|.
   bool NewtonStep(const EvaluatedPoint& p, const std::vector<double>& y, const ActiveSet& as,
                   std::vector<double>& d, std::vector<double>& y_new) {
@@ -485,7 +507,11 @@ class Polisher {
     const long long dim = nf + na;
     if (dim == 0) return false;
 
+    // Reserved at the size the loops below can reach: grown by push_back,
+    // the ~3e6 entries of a 1e5-segment path's system were copied and their
+    // pages touched afresh at every doubling (memcpy 2.4 % of such a solve).
     std::vector<Entry> ent;
+    ent.reserve(EntryBound(y, as));
     if (!Hessian(p, y, ent)) return false;
     for (long long a = 0; a < na; ++a) {
       const int i = as.rows[a];
