@@ -477,22 +477,27 @@ class Polisher {
   /// An upper bound on the entries NewtonStep writes: the Hessian's (its
   /// curvature from the active nonlinear rows; the objective's, dense when
   /// it is nonlinear, is left to grow) and twice the active rows' free
-  /// Jacobian entries.
+  /// Jacobian entries. Only free columns count, so a long row with few
+  /// free columns does not inflate it.
   std::size_t EntryBound(const std::vector<double>& y, const ActiveSet& as) const {
     const SparsityPattern& pat = model_.pattern();
     const std::vector<int>& rstart = model_.row_entry_start();
+    const std::vector<int>& rentries = model_.row_entries();
+    std::vector<std::size_t> free_in_row(static_cast<std::size_t>(m_), 0);
     std::size_t bound = 0;
-    if (num_colors_ > 0) {
-      for (int j : free_) {
-        if (color_[j] < 0) continue;
-        for (int e = columns_.start[j]; e < columns_.start[j + 1]; ++e) {
-          const int i = pat.rows[columns_.entries[e]];
-          if (nonlinear_active_[i] && y[i] != 0.0)
-            bound += 2 * static_cast<std::size_t>(rstart[i + 1] - rstart[i]);
-        }
+    for (const int i : as.rows) {
+      for (int q = rstart[i]; q < rstart[i + 1]; ++q)
+        if (fpos_[pat.cols[rentries[q]]] >= 0) ++free_in_row[i];
+      bound += 2 * free_in_row[i];
+    }
+    if (num_colors_ == 0) return bound;
+    for (int j : free_) {
+      if (color_[j] < 0) continue;
+      for (int e = columns_.start[j]; e < columns_.start[j + 1]; ++e) {
+        const int i = pat.rows[columns_.entries[e]];
+        if (nonlinear_active_[i] && y[i] != 0.0) bound += 2 * free_in_row[i];
       }
     }
-    for (const int i : as.rows) bound += 2 * static_cast<std::size_t>(rstart[i + 1] - rstart[i]);
     return bound;
   }
 
