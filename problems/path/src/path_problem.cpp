@@ -230,8 +230,7 @@ EvalStatus PathProblem::constraints(std::span<const double> x,
                                     std::span<double> g) const {
   const double* t = x.data();
   const double* tau = x.data() + m_;
-  for (int i = 0; i < m_; ++i) g[i] = (tau[i + 1] - t[i] / k_) * cap_weight_[i];  // (19)
-  for (int j = 0; j < m_; ++j) g[m_ + j] = (tau[j] - t[j] / k_) * cap_weight_[j];  // (20)
+  for (int r = 0; r < 2 * m_; ++r) g[r] = CapRowValue(t, tau, r);  // (19), (20)
   for (int j = 0; j <= m_; ++j) {
     double rows[2];
     if (!BlendRowValues(t, tau, j, rows)) return EvalStatus::kFailed;
@@ -251,9 +250,8 @@ EvalStatus PathProblem::constraints_of_rows(std::span<const double> x,
   for (int r : rows) {
     if (r < 0 || r >= num_constraints()) return EvalStatus::kFailed;
     if (r < 2 * m_) {  // (19) for segment r + 1, (20) for segment r - m + 1
-      const int i = r < m_ ? r : r - m_;
-      if (form_ != RowForm::kPaper && !(t[i] > 0.0)) return EvalStatus::kFailed;
-      g[r] = ((r < m_ ? tau[i + 1] : tau[i]) - t[i] / k_) * cap_weight_[i];
+      if (form_ != RowForm::kPaper && !(t[CapSegment(r)] > 0.0)) return EvalStatus::kFailed;
+      g[r] = CapRowValue(t, tau, r);
       if (!std::isfinite(g[r])) return EvalStatus::kFailed;
       continue;
     }
@@ -371,13 +369,7 @@ EvalStatus PathProblem::jacobian_values(std::span<const double> x,
                                         std::span<double> values) const {
   const double* t = x.data();
   const double* tau = x.data() + m_;
-  double* v = values.data();
-  const double inv_k = -1.0 / k_;
-  for (int i = 0; i < 2 * m_; ++i) {  // (19) and (20): T then tau.
-    const double w = cap_weight_[static_cast<std::size_t>(i % m_)];
-    *v++ = inv_k * w;
-    *v++ = w;
-  }
+  for (int r = 0; r < 2 * m_; ++r) CapRowJacobian(r, values.data() + 2 * static_cast<std::size_t>(r));
   for (int j = 0; j <= m_; ++j)
     if (!BlendRowJacobian(t, tau, j, values.data() + BlendJacobianOffset(j)))
       return EvalStatus::kFailed;
@@ -390,16 +382,12 @@ EvalStatus PathProblem::jacobian_values_of_rows(std::span<const double> x,
                                                 std::span<double> values) const {
   const double* t = x.data();
   const double* tau = x.data() + m_;
-  const double inv_k = -1.0 / k_;
   int done = -1;
   for (int r : rows) {
     if (r < 0 || r >= num_constraints()) return EvalStatus::kFailed;
     if (r < 2 * m_) {
-      const int i = r < m_ ? r : r - m_;
-      if (form_ != RowForm::kPaper && !(t[i] > 0.0)) return EvalStatus::kFailed;
-      const double w = cap_weight_[static_cast<std::size_t>(i)];
-      values[2 * static_cast<std::size_t>(r)] = inv_k * w;
-      values[2 * static_cast<std::size_t>(r) + 1] = w;
+      if (form_ != RowForm::kPaper && !(t[CapSegment(r)] > 0.0)) return EvalStatus::kFailed;
+      CapRowJacobian(r, values.data() + 2 * static_cast<std::size_t>(r));
       continue;
     }
     const int j = (r - 2 * m_) / 2;

@@ -239,6 +239,19 @@ class PathProblem : public slp::Problem {
                                             std::string* where = nullptr) const;
 
  private:
+  // Row r of (19) (r < m: tau_{r+1} under segment r's cap) or (20) (m <= r
+  // < 2m: tau_{r-m} under segment r-m's cap), and its two Jacobian values
+  // (T_i, then the tau), at positions 2r and 2r + 1.
+  [[nodiscard]] int CapSegment(int r) const { return r < m_ ? r : r - m_; }
+  [[nodiscard]] double CapRowValue(const double* t, const double* tau, int r) const {
+    const int i = CapSegment(r);
+    return ((r < m_ ? tau[i + 1] : tau[i]) - t[i] / k_) * cap_weight_[i];
+  }
+  void CapRowJacobian(int r, double* v) const {
+    const double w = cap_weight_[static_cast<std::size_t>(CapSegment(r))];
+    v[0] = (-1.0 / k_) * w;
+    v[1] = w;
+  }
   // Blend j's two acceleration rows (linear, angular) in this form; false
   // where they cannot be evaluated (scaled forms: a neighbouring T <= 0;
   // ratio form: also tau_j <= 0). Finiteness is the caller's check.
