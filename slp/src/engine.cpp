@@ -257,10 +257,15 @@ KktEstimate CertifyOrPolish(SolveContext& ctx, EvaluatedPoint& p, const Outcome&
   if (GoodCertificate(ctx, k) || !ctx.options.trust_region.polish) return k;
   EvaluatedPoint q = p;
   KktEstimate polished;
-  // The polish allows its objective to exceed f by rounding; OfferBest
-  // would refuse such a point, so it is not taken.
+  // The polish allows its objective to exceed f by rounding (1e-12
+  // relative), and so does this: a certified point is worth more than one
+  // rounding lower but uncertified (the 1e5-segment seed-3 path: a frozen
+  // corners' point polished to 6e-11 above itself, 2e-16 relative, was
+  // refused, and SLP took six iterations, 4 s, to certify it otherwise).
+  // CertifiedFinalPoint takes a certified iterate within that much of the
+  // best point as the best point.
   if (PolishKkt(ctx.model, q, k, PolishOptions{}, &polished) && GoodCertificate(ctx, polished) &&
-      ctx.model.IsFeasible(q) && q.f <= p.f) {
+      ctx.model.IsFeasible(q) && q.f <= p.f + 1e-12 * (1.0 + std::abs(p.f))) {
     p = std::move(q);
     k = std::move(polished);
   }

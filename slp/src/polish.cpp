@@ -39,7 +39,10 @@
 //     different slacks — a weakly active row that is really inactive), and
 //     the active rows not on their target at x0 are released (or, if there
 //     are none, the rows that ended outside). The better certified of the
-//     two runs' acceptable points is returned.
+//     two runs' acceptable points is returned. While a retry converges and
+//     fails only on signs, up to three more releases follow (an active-set
+//     method's dropping of constraints whose multipliers have the wrong
+//     sign).
 //
 // A row that is violated at x0 (within the feasibility tolerance, as the
 // trust region may leave it) is held at its current value rather than
@@ -778,6 +781,8 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
   KktEstimate partial_kkt;
   constexpr double kPartialResidual = 1e-10;
   const bool debug = std::getenv("SLP_DEBUG_POLISH") != nullptr;
+  int sign_releases = 0;  // further retries after attempt 1 (see there)
+  constexpr int kMaxSignReleases = 3;
   for (int attempt = 0; attempt < 2; ++attempt) {
     Candidate cand;
     const bool have = polisher.Run(x, as, y0, cand, over, blocking);
@@ -859,7 +864,28 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
         }
       }
     }
-    if (attempt == 1 || (found && best_res <= options.target)) break;
+    if (debug)
+      std::fprintf(stderr, "polish: attempt %d: %s, residual %.3e, %zu rows and %zu columns of the wrong sign, %zu rows over\n",
+                   attempt, found ? "certified" : have ? "not certified" : "no point", cand.residual,
+                   wrong_rows.size(), wrong_cols.size(), over.size());
+    if (found && best_res <= options.target) break;
+    if (attempt == 1) {
+      // A run that converged (to rounding, every row within its allowance)
+      // and failed only on multipliers of the wrong sign has the rest of
+      // its active set right: those rows and columns go too and Newton's
+      // method runs again, as an active-set method drops constraints
+      // whose multipliers have the wrong sign. Each such run costs one to
+      // three factorizations; on the 1e5-segment seed-3 path a frozen
+      // corners' point failed its certificate so (2, then 9 rows of the
+      // wrong sign) and SLP took six more iterations, 4 s, to certify the
+      // same point after a polish from the LP's multipliers.
+      const bool only_signs = num_frozen == 0 && have && !found && over.empty() &&
+                              cand.residual <= kConvergedResidual &&
+                              (!wrong_rows.empty() || !wrong_cols.empty());
+      if (!only_signs || sign_releases >= kMaxSignReleases) break;
+      ++sign_releases;
+      --attempt;
+    }
     // A frozen run that neither converged nor was blocked diverged: the
     // attempt ends without the release retry below (on the 1e5-segment
     // seed-1 file that retry was blocked by >1000 columns, past the cap).

@@ -560,6 +560,51 @@ TEST(Polish, WrongSignedRowIsReleased) {
   EXPECT_LT(after.residuals.stationarity, 1e-12);
 }
 
+// min (x - 2)^2 + (y + 1)^2  s.t.  A: x >= 0,  B: x + y >= 0, from the
+// vertex (0, 0) where both rows are active. There the multipliers are
+// y_A = -6 (wrong) and y_B = 2; without A, Newton's method goes along B to
+// (1.5, -1.5), where y_B = -1 is wrong in turn; without both, to the
+// optimum (2, -1), where neither row is active. The polish keeps releasing
+// the rows of the wrong sign while its runs converge (one release retry
+// alone ended at (1.5, -1.5) and failed).
+TEST(Polish, RowsOfTheWrongSignAreReleasedUntilTheSignsAreRight) {
+  PolishProblem prob;
+  prob.n = 2;
+  prob.xl = {-10, -10};
+  prob.xu = {10, 10};
+  prob.f = [](auto x) { return (x[0] - 2) * (x[0] - 2) + (x[1] + 1) * (x[1] + 1); };
+  prob.grad = [](auto x, auto g) {
+    g[0] = 2 * (x[0] - 2);
+    g[1] = 2 * (x[1] + 1);
+  };
+  Row a;
+  a.cols = {0};
+  a.value = [](auto x) { return x[0]; };
+  a.gradient = [](auto, auto g) { g[0] = 1.0; };
+  a.lower = 0.0;
+  a.linear = true;
+  Row b;
+  b.cols = {0, 1};
+  b.value = [](auto x) { return x[0] + x[1]; };
+  b.gradient = [](auto, auto g) { g[0] = g[1] = 1.0; };
+  b.lower = 0.0;
+  b.linear = true;
+  prob.rows = {a, b};
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  EvaluatedPoint x = At(model, {0.0, 0.0});
+  ASSERT_TRUE(model.IsFeasible(x));
+  const KktEstimate before = Certificate(model, x);
+  ASSERT_GT(Res(before), 0.1);
+  KktEstimate after;
+  ASSERT_TRUE(PolishKkt(model, x, before, PolishOptions{}, &after));
+  EXPECT_NEAR(x.x[0], 2.0, 1e-12);
+  EXPECT_NEAR(x.x[1], -1.0, 1e-12);
+  EXPECT_EQ(after.y[0], 0.0);
+  EXPECT_EQ(after.y[1], 0.0);
+  EXPECT_LT(Res(after), 1e-12);
+}
+
 // A row violated within the feasibility tolerance is held at its value: the
 // polish does not buy feasibility with objective.
 TEST(Polish, SlightlyViolatedActiveRowIsHeld) {
