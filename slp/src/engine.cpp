@@ -420,6 +420,17 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
     ++ctx.result.local_minima_left;
     return true;
   }
+  // The first point is taken back: a certified answer is worth more than a
+  // lower guess. If it is not certified yet, the lower point stays in
+  // reserve for Finish (on 50 000 validation paths 244 solves took the
+  // first point back so and then failed its KKT test, every one with a
+  // lower feasible point from the move set aside: up to 4 % lower).
+  const bool first_certified = first_out.kkt_x == first.x && GoodCertificate(ctx, first_out.kkt);
+  if (!first_certified && ctx.has_best &&
+      ctx.best.f < first.f - 1e-12 * (1.0 + std::abs(first.f))) {
+    ctx.fallback = ctx.best;
+    ctx.has_fallback = true;
+  }
   x = std::move(first);
   out = std::move(first_out);
   ctx.best = std::move(first_best);
@@ -482,15 +493,18 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   r.objective = x.has_values ? x.f : std::numeric_limits<double>::quiet_NaN();
   r.max_violation = x.has_values ? model.MaxViolation(x) : std::numeric_limits<double>::quiet_NaN();
   r.feasible = x.has_values && model.IsFeasible(x);
-  if (x.has_values && !x.has_derivatives) (void)model.EvaluateDerivatives(x);
-  if (x.has_values && x.has_derivatives) {
+  // The certificate of x (the cheap candidates, the polish, the box LPs),
+  // given what the algorithm knew of it (`known`).
+  const auto certify = [&](const Outcome& known) {
+    if (x.has_values && !x.has_derivatives) (void)model.EvaluateDerivatives(x);
+    if (!x.has_values || !x.has_derivatives) return;
     const bool may_polish = outcome.stop_rule_met && r.feasible &&
                             ctx.options.algorithm == Algorithm::kTrustRegion &&
                             ctx.options.trust_region.polish;
     // The polish brings its own certificate and costs less than the box
     // LPs, so they come after it (at 1e5 segments, seed 1: the finish took
     // 30 s before, 3 s now).
-    KktEstimate kkt = Certify(ctx, x, outcome);
+    KktEstimate kkt = Certify(ctx, x, known);
     const auto polish = [&] {
       KktEstimate polished;
       if (!PolishKkt(model, x, kkt, PolishOptions{}, &polished)) return;
@@ -514,6 +528,22 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
     r.kkt = kkt.residuals;
     r.constraint_multipliers = std::move(kkt.y);
     r.bound_multipliers = std::move(kkt.z);
+  };
+  certify(outcome);
+  // A lower feasible point set aside for x's certificate (LeaveLocalMinimum),
+  // which x has not got: the lower point is returned, with its own.
+  if (outcome.stop_rule_met && ctx.has_fallback && r.feasible &&
+      !MeetsTolerance(r.kkt, ctx.options.termination.kkt_tolerance) &&
+      ctx.fallback.f < x.f - 1e-12 * (1.0 + std::abs(x.f))) {
+    x = std::move(ctx.fallback);
+    ctx.has_fallback = false;
+    r.x = x.x;
+    r.objective = x.f;
+    r.max_violation = model.MaxViolation(x);
+    r.feasible = model.IsFeasible(x);
+    r.message = "the point before the problem hook's move failed the KKT test; returning the lower "
+                "feasible point found after it";
+    certify(Outcome{});
   }
   if (outcome.stop_rule_met) {
     const double tol = ctx.options.termination.kkt_tolerance;

@@ -58,6 +58,12 @@ class SolveContext {
   SolveResult& result;
   EvaluatedPoint best;
   bool has_best = false;
+  /// A feasible point below the one the solve goes on to return, set aside
+  /// because that one may still pass the KKT test (the first point, taken
+  /// back after a problem hook's move whose solve ended uncertified). If
+  /// it fails the test, Finish returns this one instead.
+  EvaluatedPoint fallback;
+  bool has_fallback = false;
   int next_iteration = 1;  ///< Number the next record gets.
 
  private:

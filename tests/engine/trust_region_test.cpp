@@ -373,6 +373,38 @@ TEST(TrustRegion, UncertifiedSecondSolveGivesBackTheFirstPoint) {
   EXPECT_EQ(r.history.back().note, "left a local minimum (problem hook)");
 }
 
+// When the first point is not certified either, giving it back would
+// return the higher of two uncertified points: the lower feasible point
+// found after the move is returned instead, and said so. Here the row's
+// derivative is wrong (0) near the first branch's minimum 3, so no
+// certificate holds there (and radii up to 0.5 keep the solve from
+// stepping over the gap itself); the hook moves to 0.5 and the iteration
+// limit leaves the solve from there no iteration.
+TEST(TrustRegion, UncertifiedFirstPointGivesWayToTheLowerPointAfterTheMove) {
+  SmallProblem p = TwoBranches();
+  p.dg = {[](std::span<const double> x, std::span<double> d) {
+    d[0] = std::abs(x[0] - 3.0) < 1e-3 ? 0.0 : 2.0 * (x[0] - 2.0);
+  }};
+  SolverOptions o = Tr();
+  o.trust_region.initial_radius = o.trust_region.max_radius = 0.5;
+  const SolveResult plain = Solve(p, o);
+  ASSERT_EQ(plain.status, SolveStatus::kStalled) << plain.FullReport();
+  ASSERT_NEAR(plain.objective, 3.0, 1e-3);
+  p.leave_fn = [](std::span<double> x) {
+    if (x[0] <= 2.0) return false;
+    x[0] = 0.5;
+    return true;
+  };
+  o.termination.max_iterations = plain.iterations + 1;  // room for the jump only
+  const SolveResult r = Solve(p, o);
+  EXPECT_EQ(r.status, SolveStatus::kStalled) << r.FullReport();
+  EXPECT_TRUE(r.feasible);
+  EXPECT_NEAR(r.objective, 0.5, 1e-12);
+  EXPECT_NEAR(r.x[0], 0.5, 1e-12);
+  EXPECT_NE(r.message.find("before the problem hook's move failed the KKT test"), std::string::npos)
+      << r.message;
+}
+
 TEST(TrustRegion, NoEscapesWhenTurnedOffAndNegativeCountIsInvalid) {
   SmallProblem p = TwoBranches();
   int calls = 0;
