@@ -189,6 +189,11 @@ KktEstimate CertifyInBox(SolveContext& ctx, const EvaluatedPoint& x, double box)
   return ComputeKkt(model, x, y, z, 1e-6);
 }
 
+// Rounding in an objective value f: the Newton polish may raise f by this
+// much (PolishOptions' objective limit), and the engine counts two points
+// within it of each other as equally low.
+double ObjectiveRounding(double f) { return 1e-12 * (1.0 + std::abs(f)); }
+
 bool KktBetter(const KktEstimate& a, const KktEstimate& b) {
   if (!b.residuals.computed()) return true;
   return std::max(a.residuals.stationarity, a.residuals.complementarity) <
@@ -265,7 +270,7 @@ KktEstimate CertifyOrPolish(SolveContext& ctx, EvaluatedPoint& p, const Outcome&
   // CertifiedFinalPoint takes a certified iterate within that much of the
   // best point as the best point.
   if (PolishKkt(ctx.model, q, k, PolishOptions{}, &polished) && GoodCertificate(ctx, polished) &&
-      ctx.model.IsFeasible(q) && q.f <= p.f + 1e-12 * (1.0 + std::abs(p.f))) {
+      ctx.model.IsFeasible(q) && q.f <= p.f + ObjectiveRounding(p.f)) {
     p = std::move(q);
     k = std::move(polished);
   }
@@ -310,7 +315,7 @@ bool CertifiedFinalPoint(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   // older point, the start of a solve after a hook's move, then failed
   // every certificate and the move's 2.3e-6 lower ET was dropped.
   if (out.kkt_x == x.x && GoodCertificate(ctx, out.kkt))
-    ctx.OfferBest(x, 1e-12 * (1.0 + std::abs(x.f)));
+    ctx.OfferBest(x, ObjectiveRounding(x.f));
   EvaluatedPoint p = BestReplaces(ctx, x) ? ctx.best : x;
   if (!p.has_values || !ctx.model.IsFeasible(p)) return false;
   if (!p.has_derivatives && !ctx.model.EvaluateDerivatives(p)) return false;
@@ -327,7 +332,7 @@ bool CertifiedFinalPoint(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
 // `than` by more than rounding: a point the hook's moves may go to.
 bool EvaluatedFeasibleAndLower(SolveContext& ctx, EvaluatedPoint& q, double than) {
   return ctx.model.EvaluateValues(q) && ctx.model.IsFeasible(q) &&
-         q.f < than - 1e-12 * (1.0 + std::abs(than)) && ctx.model.EvaluateDerivatives(q);
+         q.f < than - ObjectiveRounding(than) && ctx.model.EvaluateDerivatives(q);
 }
 
 // The columns where a and b differ.
@@ -423,11 +428,11 @@ bool LeaveLocalMinimum(SolveContext& ctx, EvaluatedPoint& x, Outcome& out) {
   // The first point is taken back: a certified answer is worth more than a
   // lower guess. If it is not certified yet, the lower point stays in
   // reserve for Finish (on 50 000 validation paths 244 solves took the
-  // first point back so and then failed its KKT test, every one with a
-  // lower feasible point from the move set aside: up to 4 % lower).
+  // first point back so and then failed its KKT test, nearly every one with
+  // a lower feasible point from the move dropped: median 0.3 %, up to 17 %).
   const bool first_certified = first_out.kkt_x == first.x && GoodCertificate(ctx, first_out.kkt);
   if (!first_certified && ctx.has_best &&
-      ctx.best.f < first.f - 1e-12 * (1.0 + std::abs(first.f))) {
+      ctx.best.f < first.f - ObjectiveRounding(first.f)) {
     ctx.fallback = ctx.best;
     ctx.has_fallback = true;
   }
@@ -534,7 +539,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   // which x has not got: the lower point is returned, with its own.
   if (outcome.stop_rule_met && ctx.has_fallback && r.feasible &&
       !MeetsTolerance(r.kkt, ctx.options.termination.kkt_tolerance) &&
-      ctx.fallback.f < x.f - 1e-12 * (1.0 + std::abs(x.f))) {
+      ctx.fallback.f < x.f - ObjectiveRounding(x.f)) {
     x = std::move(ctx.fallback);
     ctx.has_fallback = false;
     r.x = x.x;
