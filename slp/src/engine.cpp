@@ -494,10 +494,14 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   if (BestReplaces(ctx, x)) x = ctx.best;
   r.status = outcome.status;
   r.message = outcome.message;
-  r.x = x.x;
-  r.objective = x.has_values ? x.f : std::numeric_limits<double>::quiet_NaN();
-  r.max_violation = x.has_values ? model.MaxViolation(x) : std::numeric_limits<double>::quiet_NaN();
-  r.feasible = x.has_values && model.IsFeasible(x);
+  // The returned point's figures, from x.
+  const auto describe = [&] {
+    r.x = x.x;
+    r.objective = x.has_values ? x.f : std::numeric_limits<double>::quiet_NaN();
+    r.max_violation = x.has_values ? model.MaxViolation(x) : std::numeric_limits<double>::quiet_NaN();
+    r.feasible = x.has_values && model.IsFeasible(x);
+  };
+  describe();
   // The certificate of x (the cheap candidates, the polish, the box LPs),
   // given what the algorithm knew of it (`known`).
   const auto certify = [&](const Outcome& known) {
@@ -542,10 +546,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
       ctx.fallback.f < x.f - ObjectiveRounding(x.f)) {
     x = std::move(ctx.fallback);
     ctx.has_fallback = false;
-    r.x = x.x;
-    r.objective = x.f;
-    r.max_violation = model.MaxViolation(x);
-    r.feasible = model.IsFeasible(x);
+    describe();
     r.message = "the point before the problem hook's move failed the KKT test; returning the lower "
                 "feasible point found after it";
     certify(Outcome{});
