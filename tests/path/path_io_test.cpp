@@ -506,6 +506,89 @@ TEST(PathIo, RoundTripsThroughJsonAndFiles) {
   ExpectSameSpec(turned, ParsePath(written), 1e-14);
 }
 
+// A generated path written by ToJson reads back to the same doubles, not
+// only to rounding: the benchmark's in-process paths and the files
+// `pathplan generate` writes must plan alike, and at 1e5 segments a
+// difference in the last bit of one angle changes the solver's course.
+TEST(PathIo, GeneratedPathsRoundTripBitForBit) {
+  for (const std::uint64_t seed : {1u, 2u, 6u}) {
+    const PathSpec a = GenerateRandomPath(3000, seed);
+    const PathSpec b = ParsePathText(ToJson(a).dump());
+    EXPECT_EQ(b.angle_unit, a.angle_unit) << seed;
+    EXPECT_EQ(b.limits.linear_velocity, a.limits.linear_velocity) << seed;
+    EXPECT_EQ(b.limits.linear_acceleration, a.limits.linear_acceleration) << seed;
+    EXPECT_EQ(b.limits.angular_velocity, a.limits.angular_velocity) << seed;
+    EXPECT_EQ(b.limits.angular_acceleration, a.limits.angular_acceleration) << seed;
+    EXPECT_EQ(b.blend_ratio, a.blend_ratio) << seed;
+    EXPECT_TRUE(b.positions == a.positions) << seed;
+    ASSERT_EQ(b.axes.size(), a.axes.size()) << seed;
+    ASSERT_EQ(b.angles.size(), a.angles.size()) << seed;
+    ASSERT_EQ(b.orientations.size(), a.orientations.size()) << seed;
+    int axes = 0, angles = 0, orientations = 0;
+    for (std::size_t i = 0; i < a.axes.size(); ++i) {
+      axes += a.axes[i] == b.axes[i] ? 0 : 1;
+      angles += a.angles[i] == b.angles[i] ? 0 : 1;
+    }
+    for (std::size_t i = 0; i < a.orientations.size(); ++i)
+      orientations += a.orientations[i].coeffs() == b.orientations[i].coeffs() ? 0 : 1;
+    EXPECT_EQ(axes, 0) << seed;
+    EXPECT_EQ(angles, 0) << seed;
+    EXPECT_EQ(orientations, 0) << seed;
+  }
+  // Orientations not starting at the identity are written as quaternions
+  // and read back bit for bit too (a unit quaternion is kept as written).
+  {
+    PathSpec turned = GenerateRandomPath(3000, 5);
+    const Eigen::Quaterniond start(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.0, 0.6, 0.8)));
+    for (Eigen::Quaterniond& q : turned.orientations) q = (start * q).normalized();
+    const json written = ToJson(turned);
+    ASSERT_FALSE(written.contains("rotations"));
+    const PathSpec back = ParsePath(written);
+    ASSERT_EQ(back.orientations.size(), turned.orientations.size());
+    int different = 0;
+    for (std::size_t i = 0; i < turned.orientations.size(); ++i)
+      different += back.orientations[i].coeffs() == turned.orientations[i].coeffs() ? 0 : 1;
+    EXPECT_EQ(different, 0);
+  }
+  // Through a file as `pathplan generate` writes it, in degrees: 15, not
+  // 14.999999999999998, for K_alpha.
+  const PathSpec a = GenerateRandomPath(500, 4);
+  const std::string file = TempFile("generated.json");
+  WritePathFile(a, file);
+  const PathSpec b = ReadPathFile(file);
+  EXPECT_EQ(b.angle_unit, "deg");
+  EXPECT_EQ(b.angles, a.angles);
+  EXPECT_TRUE(b.axes == a.axes);
+  EXPECT_EQ(b.limits.angular_acceleration, a.limits.angular_acceleration);
+  std::ifstream in(file);
+  const json written = json::parse(in);
+  EXPECT_EQ(written["limits"]["angular_acceleration"].get<double>(), 15.0);
+  // An angle no number in degrees reads back to (no double d near
+  // a / degree has d * degree == a): the spec is written in radians, and
+  // still reads back exactly.
+  const double degree = std::numbers::pi / 180.0;
+  const auto has_degree_value = [&](double angle) {
+    double d = angle / degree;
+    for (int k = 0; k < 40; ++k) d = std::nextafter(d, 0.0);
+    for (int k = 0; k < 80; ++k, d = std::nextafter(d, 1e9))
+      if (d * degree == angle) return true;
+    return false;
+  };
+  // (Between 0.5585 and 1 rad, 32-64 deg, the degree values are 1.1 ulps
+  // of the angle apart, so about one angle in ten has none.)
+  double lonely = 0.9;
+  for (int k = 0; k < 1000 && has_degree_value(lonely); ++k) lonely = std::nextafter(lonely, 1.0);
+  ASSERT_FALSE(has_degree_value(lonely));
+  PathSpec odd = a;
+  odd.angles[7] = lonely;
+  odd.orientations = ComposeOrientations(odd.axes, odd.angles);
+  const json odd_json = ToJson(odd);
+  EXPECT_EQ(odd_json["angle_unit"], "rad");
+  const PathSpec odd_back = ParsePath(odd_json);
+  EXPECT_EQ(odd_back.angles, odd.angles);
+  EXPECT_EQ(odd_back.limits.angular_velocity, odd.limits.angular_velocity);
+}
+
 TEST(PathIo, ValidateChecksProgrammaticSpecs) {
   PathSpec spec = ReadPathFile(ExamplePath());
   EXPECT_NO_THROW(ValidatePathSpec(spec));

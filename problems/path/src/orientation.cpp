@@ -1,7 +1,6 @@
 #include "slp/path/orientation.h"
 
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 namespace slp::path {
@@ -82,7 +81,9 @@ Eigen::Quaterniond QuaternionFromWxyz(double w, double x, double y, double z) {
   // Scale before testing so that tiny but meaningful quaternions survive;
   // only an exactly zero one (or an underflowing one) has no direction.
   if (!(norm > 0.0)) throw PathError("zero quaternion");
-  q.coeffs() /= norm;
+  // One of unit length already is kept as given, so that a written
+  // orientation reads back bit for bit (path_io.h).
+  if (std::abs(norm - 1.0) > kUnitNormTolerance) q.coeffs() /= norm;
   return q;
 }
 

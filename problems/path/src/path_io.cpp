@@ -1,9 +1,12 @@
 #include "slp/path/path_io.h"
 
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "slp/path/orientation.h"
@@ -14,6 +17,35 @@ namespace {
 using nlohmann::json;
 
 constexpr double kDegree = std::numbers::pi / 180.0;
+
+// The number in a file's angle unit that ParsePath reads back (value *
+// scale) to exactly `internal`: of the doubles within 8 ulps of internal /
+// scale that do, the one with the shortest decimal form (15 rather than
+// 14.999999999999998), then the nearest; none if no double there does.
+std::optional<double> ExactInUnit(double internal, double scale) {
+  const double first = internal / scale;
+  std::optional<double> best;
+  int best_length = 0;
+  const auto consider = [&](double v) {
+    if (v * scale != internal) return;
+    char text[32];
+    const auto result = std::to_chars(text, text + sizeof text, v);
+    const int length = static_cast<int>(result.ptr - text);
+    if (!best || length < best_length) {
+      best = v;
+      best_length = length;
+    }
+  };
+  consider(first);
+  double below = first, above = first;
+  for (int k = 0; k < 8; ++k) {  // nearer candidates first: ties keep them
+    above = std::nextafter(above, std::numeric_limits<double>::infinity());
+    below = std::nextafter(below, -std::numeric_limits<double>::infinity());
+    consider(above);
+    consider(below);
+  }
+  return best;
+}
 
 std::string FormatNumber(double value) {
   std::ostringstream out;
@@ -510,7 +542,11 @@ PathSpec ParsePath(const json& document) {
       if (!std::isfinite(angle)) Fail(Child(field, "angle"), "not finite");
       const double norm = axis.norm();
       if (!std::isfinite(norm)) Fail(Child(field, "axis"), "too large");
-      if (norm > 0.0) {
+      if (std::abs(norm - 1.0) <= kUnitNormTolerance) {
+        // Unit already, to rounding: kept as written, so that a written
+        // spec reads back bit for bit (dividing by a norm of 1 - 1e-16
+        // moved a third of a generated path's axes by an ulp).
+      } else if (norm > 0.0) {
         axis /= norm;
       } else if (angle != 0.0) {
         Fail(Child(field, "axis"), "zero axis with a nonzero angle");
@@ -605,20 +641,8 @@ PathSpec ReadPathFile(const std::string& filename) {
 // ---- PathSpec -> JSON -------------------------------------------------------
 
 json ToJson(const PathSpec& spec) {
-  const bool degrees = spec.angle_unit == "deg";
-  const double to_unit = degrees ? 1.0 / kDegree : 1.0;
   const std::size_t corners = spec.positions.size();
   const std::size_t m = corners == 0 ? 0 : corners - 1;
-
-  json document = json::object();
-  document["name"] = spec.name;
-  document["angle_unit"] = degrees ? "deg" : "rad";
-  document["limits"] = {
-      {"linear_velocity", spec.limits.linear_velocity},
-      {"linear_acceleration", spec.limits.linear_acceleration},
-      {"angular_velocity", spec.limits.angular_velocity * to_unit},
-      {"angular_acceleration", spec.limits.angular_acceleration * to_unit}};
-  document["blend_ratio"] = spec.blend_ratio;
 
   // "rotations" reproduce the spec exactly when the composition starts at
   // the identity (always so for files that used "rotations"); otherwise
@@ -630,6 +654,31 @@ json ToJson(const PathSpec& spec) {
   }
   const bool write_rotations =
       starts_at_identity || spec.orientations.size() != corners;
+
+  // Degrees when the spec came in degrees and every angle written has a
+  // number in degrees that reads back to it exactly (ExactInUnit); radians
+  // otherwise, which always read back exactly. So a written spec reads back
+  // bit for bit, and a generated path plans as the file written from it.
+  bool degrees = spec.angle_unit == "deg";
+  if (degrees) {
+    degrees = ExactInUnit(spec.limits.angular_velocity, kDegree).has_value() &&
+              ExactInUnit(spec.limits.angular_acceleration, kDegree).has_value();
+    for (std::size_t i = 0; write_rotations && degrees && i < m && i < spec.angles.size(); ++i)
+      degrees = ExactInUnit(spec.angles[i], kDegree).has_value();
+  }
+  const auto in_unit = [&](double internal) {
+    return degrees ? ExactInUnit(internal, kDegree).value_or(internal / kDegree) : internal;
+  };
+
+  json document = json::object();
+  document["name"] = spec.name;
+  document["angle_unit"] = degrees ? "deg" : "rad";
+  document["limits"] = {
+      {"linear_velocity", spec.limits.linear_velocity},
+      {"linear_acceleration", spec.limits.linear_acceleration},
+      {"angular_velocity", in_unit(spec.limits.angular_velocity)},
+      {"angular_acceleration", in_unit(spec.limits.angular_acceleration)}};
+  document["blend_ratio"] = spec.blend_ratio;
 
   json waypoints = json::array();
   for (std::size_t i = 0; i < corners; ++i) {
@@ -648,7 +697,7 @@ json ToJson(const PathSpec& spec) {
     for (std::size_t i = 0; i < m && i < spec.axes.size(); ++i) {
       const Eigen::Vector3d& axis = spec.axes[i];
       rotations.push_back({{"axis", {axis.x(), axis.y(), axis.z()}},
-                           {"angle", spec.angles[i] * to_unit}});
+                           {"angle", in_unit(spec.angles[i])}});
     }
     document["rotations"] = std::move(rotations);
   }

@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <limits>
 #include <vector>
 
 #include "slp/path/path_spec.h"
@@ -36,6 +37,10 @@ namespace slp::path {
 
 /// Default tolerance on |M^T M - I| (max entry) and |det M - 1|.
 inline constexpr double kOrthonormalTolerance = 1e-6;
+/// An axis or quaternion whose norm is within this of 1 (4 ulps) is of unit
+/// length to rounding: the path reader keeps it as written instead of
+/// dividing it by its norm, so that written files read back bit for bit.
+inline constexpr double kUnitNormTolerance = 4.0 * std::numeric_limits<double>::epsilon();
 /// Rotation angles below this (radians) are treated as exactly zero.
 inline constexpr double kZeroAngle = 1e-12;
 
@@ -55,8 +60,9 @@ struct AxisAngle {
 [[nodiscard]] Eigen::Matrix3d RotationFromMatrix(
     const Eigen::Matrix3d& nsa, double tolerance = kOrthonormalTolerance);
 
-/// Quaternion [w, x, y, z], normalised. Throws PathError if it is zero (or
-/// not finite).
+/// Quaternion [w, x, y, z], normalised (one of unit length to 4 ulps is
+/// returned as given, so that written files read back bit for bit). Throws
+/// PathError if it is zero (or not finite).
 [[nodiscard]] Eigen::Quaterniond QuaternionFromWxyz(double w, double x,
                                                     double y, double z);
 [[nodiscard]] Eigen::Matrix3d RotationFromQuaternion(double w, double x,

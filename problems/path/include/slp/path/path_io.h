@@ -17,10 +17,12 @@
 //   }
 //
 // Orientation is given EITHER as "rotations" (axis fixed in hand
-// coordinates; axes are normalised, a negative angle flips the axis, the
+// coordinates; axes are normalised (one already of unit length, to within
+// 4 ulps, is kept as written), a negative angle flips the axis, the
 // orientations are composed from Omega^0 = I) OR as an "orientation" on
 // every waypoint: {"matrix": [[..],[..],[..]]} (rows; the columns are n, s,
-// a), {"quaternion": [w, x, y, z]} or {"euler_zxz": [alpha, beta, gamma]}.
+// a), {"quaternion": [w, x, y, z]} (normalised, unless of unit length to
+// 4 ulps) or {"euler_zxz": [alpha, beta, gamma]}.
 // A file with neither describes a pure translation (every angle zero).
 // "initial" entries are each a number (used for every segment / blend) or
 // an array of length m (segment_times) or m+1 (blend_half_times).
@@ -33,8 +35,11 @@
 // "waypoints[3].orientation.quaternion: zero quaternion".
 //
 // ToJson/WritePathFile write a file that ParsePath reads back to the same
-// PathSpec (to rounding of the unit conversion): "rotations" when Omega^0 is
-// the identity, otherwise a quaternion per waypoint.
+// PathSpec bit for bit, so a generated path plans exactly as the file
+// written from it: "rotations" when Omega^0 is the identity (angles in the
+// spec's unit when every one has a number in degrees that reads back to it
+// exactly, else in radians), otherwise a quaternion per waypoint (a unit
+// quaternion, like a unit axis, is kept as written).
 #pragma once
 
 #include <nlohmann/json.hpp>
