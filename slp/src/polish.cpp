@@ -123,7 +123,9 @@ struct Blocking {
   std::vector<int> far_rows;
   // Free columns with a nonzero gradient that no active row reaches (no
   // nonzero Jacobian entry): no multiplier can balance them, so Newton's
-  // method leaves their stationarity residual where it is. Frozen too.
+  // method leaves their stationarity residual where it is; failing those,
+  // the columns that hold up a residual which stopped falling
+  // (Polisher::ResidualColumns). Frozen too.
   std::vector<int> stranded_cols;
   void clear() {
     cols.clear();
@@ -216,6 +218,7 @@ class Polisher {
                          Allowed(worst, as, floor));
         }
       }
+      if (debug) DescribeResidual(p, y, as);
       if (!std::isfinite(res)) break;
       if (step > 0 && within && p.f <= f_limit && res < best.residual) {
         best.p = p;
@@ -228,14 +231,20 @@ class Polisher {
       if (step > 1 && res > 0.5 * previous) {  // no longer converging
         if (!have && res > previous) FarRows(p, as, floor, blocking.far_rows);
         if (res > options_.target) StrandedColumns(p, blocking.stranded_cols);
+        if (res > options_.target && blocking.stranded_cols.empty())
+          ResidualColumns(p, y, res, blocking.stranded_cols);
         break;
       }
       // With frozen columns the run is a gamble on the corners left free; a
       // first step that raises the residual lost it on every long path
       // looked at (the 1e5-segment seed-1 file: 5 such runs, each went on to
-      // a residual of 2e2 at the next step), so it ends there.
+      // a residual of 2e2 at the next step), so it ends there, reporting
+      // the columns that hold the residual up (ResidualColumns).
       if (step == 1 && res > previous && !have) FarRows(p, as, floor, blocking.far_rows);
-      if (step == 1 && frozen_ && res > previous) break;
+      if (step == 1 && frozen_ && res > previous) {
+        ResidualColumns(p, y, res, blocking.stranded_cols);
+        break;
+      }
       previous = res;
 
       std::vector<double> d, y_new;
@@ -311,6 +320,40 @@ class Polisher {
       if (!reached) stranded.push_back(j);
     }
     if (stranded.size() > std::max<std::size_t>(1, free_.size() / 100)) stranded.clear();
+  }
+
+  // A column its active rows do reach can still hold the residual up: on
+  // the 1e5-segment seed-6 path four polishes failed with the stationarity
+  // residual at exactly 2 in one blend time (no gradient, one active row,
+  // whose multiplier the rows' other columns set), while the rows
+  // converged; SLP crept 34 iterations until that corner settled. The free
+  // columns whose scaled stationarity error is at least half of `res`, the
+  // residual that stopped falling, are reported if few (0.1 % of the free
+  // columns): the caller freezes them as it does stranded ones.
+  void ResidualColumns(const EvaluatedPoint& p, const std::vector<double>& y, double res,
+                       std::vector<int>& held) const {
+    held.clear();
+    if (!report_unsettled_) return;
+    std::vector<double> r;
+    const double scale = StationarityErrors(p, y, r);
+    for (int j : free_)
+      if (std::abs(r[j]) / scale >= 0.5 * res) held.push_back(j);
+    if (held.size() > std::max<std::size_t>(1, free_.size() / 1000)) held.clear();
+  }
+
+  /// r = grad f - J_A^T y (every column; the free ones matter). Returns
+  /// the residual's scale max(1, ||grad f||_inf).
+  double StationarityErrors(const EvaluatedPoint& p, const std::vector<double>& y,
+                            std::vector<double>& r) const {
+    const SparsityPattern& pat = model_.pattern();
+    r.assign(p.gradient.begin(), p.gradient.end());
+    double gnorm = 0.0;
+    for (double v : p.gradient) gnorm = std::max(gnorm, std::abs(v));
+    for (std::size_t k = 0; k < pat.size(); ++k) {
+      const int i = pat.rows[k];
+      if (apos_[i] >= 0 && y[i] != 0.0) r[pat.cols[k]] -= p.jacobian[k] * y[i];
+    }
+    return std::max(1.0, gnorm);
   }
 
   void Setup(const ActiveSet& as) {
@@ -401,17 +444,11 @@ class Polisher {
   ///     max_A |g_i - t_i| / (1 + |t_i|)).
   [[nodiscard]] double NewtonResidual(const EvaluatedPoint& p, const std::vector<double>& y,
                                       const ActiveSet& as) const {
-    const SparsityPattern& pat = model_.pattern();
-    std::vector<double> r(p.gradient.begin(), p.gradient.end());
-    double gnorm = 0.0;
-    for (double v : p.gradient) gnorm = std::max(gnorm, std::abs(v));
-    for (std::size_t k = 0; k < pat.size(); ++k) {
-      const int i = pat.rows[k];
-      if (apos_[i] >= 0 && y[i] != 0.0) r[pat.cols[k]] -= p.jacobian[k] * y[i];
-    }
+    std::vector<double> r;
+    const double scale = StationarityErrors(p, y, r);
     double stat = 0.0;
     for (int j : free_) stat = std::max(stat, std::abs(r[j]));
-    stat /= std::max(1.0, gnorm);
+    stat /= scale;
     double feas = 0.0;
     for (std::size_t a = 0; a < as.rows.size(); ++a) {
       const double t = as.target[a];
@@ -419,6 +456,38 @@ class Polisher {
     }
     const double res = std::max(stat, feas);
     return std::isnan(res) ? std::numeric_limits<double>::infinity() : res;
+  }
+
+  /// SLP_DEBUG_POLISH: where NewtonResidual's maximum sits (the free
+  /// column of the largest stationarity error, the active row of the
+  /// largest scaled error), to stderr.
+  void DescribeResidual(const EvaluatedPoint& p, const std::vector<double>& y,
+                        const ActiveSet& as) const {
+    const SparsityPattern& pat = model_.pattern();
+    std::vector<double> r;
+    const double scale = StationarityErrors(p, y, r);
+    int col = -1, row = -1;
+    double stat = 0.0, feas = 0.0;
+    for (int j : free_)
+      if (std::abs(r[j]) > stat) stat = std::abs(r[j]), col = j;
+    for (std::size_t a = 0; a < as.rows.size(); ++a) {
+      const double t = as.target[a];
+      const double e = std::abs(p.g[as.rows[a]] - t) / (1.0 + std::abs(t));
+      if (e > feas) feas = e, row = as.rows[a];
+    }
+    int active_entries = 0, nonzero = 0;
+    if (col >= 0)
+      for (int e = columns_.start[col]; e < columns_.start[col + 1]; ++e) {
+        const int k = columns_.entries[e];
+        if (apos_[pat.rows[k]] < 0) continue;
+        ++active_entries;
+        if (p.jacobian[k] != 0.0) ++nonzero;
+      }
+    std::fprintf(stderr,
+                 "polish:   stationarity %.3e at column %d (gradient %.3g, %d active rows, %d "
+                 "nonzero entries), feasibility %.3e at row %d\n",
+                 stat / scale, col, col >= 0 ? p.gradient[col] : 0.0, active_entries,
+                 nonzero, feas, row);
   }
 
   /// Appends the entries of (H_FF + H_FF^T)/2 at (p, y) to h (unsummed).

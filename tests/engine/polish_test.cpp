@@ -935,6 +935,57 @@ TEST(Polish, ColumnsNoActiveRowReachesAreFrozen) {
   EXPECT_LT(x.f, At(model, start).f);
 }
 
+// Corner A (1e-4 off its optimum) beside a corner whose active set is
+// wrong: min x0 + x1 + x3 s.t. x0 x1 >= 1, x2 + 4 x3 >= 5 (linear), from
+// x2 = x3 = 1. The linear row reaches x2 and x3, but x2 has no gradient
+// and x3 one of 1: no multiplier balances both (the corner ends with x2 at
+// its bound), and Newton's method leaves the stationarity residual where
+// it is, at 0.5 in one of the two (the least-squares solve's choice: x3).
+// That column is frozen where it is and A is settled: a partial point. Before, only columns that no active row
+// reached were frozen, and the polish returned nothing (on the 1e5-segment
+// seed-6 path four polishes failed so, the residual held at exactly 2 by a
+// blend time with one active row, while SLP crept 34 iterations).
+TEST(Polish, ColumnsThatHoldTheResidualUpAreFrozen) {
+  PolishProblem prob;
+  prob.n = 4;
+  prob.xl = {0.1, 0.1, 0.0, 0.0};
+  prob.xu = {10, 10, 10, 10};
+  prob.linear_objective = true;
+  prob.f = [](auto x) { return x[0] + x[1] + x[3]; };
+  prob.grad = [](auto, auto g) {
+    g[0] = g[1] = g[3] = 1.0;
+    g[2] = 0.0;
+  };
+  Row line = BlockersLine();  // x2 + 4 x3, here active
+  line.lower = 5.0;
+  prob.rows = {Hyperbola(0, 1), line};
+  NlpModel model(prob, {});
+  ASSERT_EQ(model.error(), "");
+  const double a = 1.0 + 1e-4;
+  const Vec start = {a, 1.0 / a, 1.0, 1.0};
+  EvaluatedPoint x = At(model, start);
+  ASSERT_TRUE(model.IsFeasible(x));
+  PolishOptions po;
+  po.freeze_blockers = true;
+  po.max_frozen_share = 0.25;  // one column
+  KktEstimate after;
+  std::vector<int> frozen;
+  ASSERT_TRUE(PolishKkt(model, x, Certificate(model, x), po, &after, &frozen));
+  ASSERT_EQ(frozen.size(), 1u);
+  EXPECT_TRUE(frozen[0] == 2 || frozen[0] == 3) << frozen[0];
+  EXPECT_NEAR(x.x[0], 1.0, 1e-10);
+  EXPECT_NEAR(x.x[1], 1.0, 1e-10);
+  EXPECT_NEAR(x.x[2], 1.0, 1e-12);  // the linear row holds the other one
+  EXPECT_NEAR(x.x[3], 1.0, 1e-12);
+  EXPECT_TRUE(model.IsFeasible(x));
+  EXPECT_LT(x.f, At(model, start).f);
+
+  // Without room for a frozen column: nothing.
+  EvaluatedPoint y = At(model, start);
+  po.max_frozen_share = 0.1;
+  EXPECT_FALSE(PolishKkt(model, y, Certificate(model, y), po, &after, &frozen));
+}
+
 // min x0 + x1 s.t. x0 x1 >= 1 whose value drifts by -3e-12 at each
 // evaluation: a row that cannot be computed closer than a few 1e-12, as on
 // a 1e5-segment path where Newton's method stalled at a residual of 2.3e-12
