@@ -230,9 +230,10 @@ class Polisher {
       if (step >= options_.max_newton_steps) break;
       if (step > 1 && res > 0.5 * previous) {  // no longer converging
         if (!have && res > previous) FarRows(p, as, floor, blocking.far_rows);
-        if (res > options_.target) StrandedColumns(p, blocking.stranded_cols);
-        if (res > options_.target && blocking.stranded_cols.empty())
-          ResidualColumns(p, y, res, blocking.stranded_cols);
+        if (res > options_.target) {
+          StrandedColumns(p, blocking.stranded_cols);
+          if (blocking.stranded_cols.empty()) ResidualColumns(p, y, res, blocking.stranded_cols);
+        }
         break;
       }
       // With frozen columns the run is a gamble on the corners left free; a

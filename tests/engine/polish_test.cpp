@@ -941,10 +941,11 @@ TEST(Polish, ColumnsNoActiveRowReachesAreFrozen) {
 // and x3 one of 1: no multiplier balances both (the corner ends with x2 at
 // its bound), and Newton's method leaves the stationarity residual where
 // it is, at 0.5 in one of the two (the least-squares solve's choice: x3).
-// That column is frozen where it is and A is settled: a partial point. Before, only columns that no active row
-// reached were frozen, and the polish returned nothing (on the 1e5-segment
-// seed-6 path four polishes failed so, the residual held at exactly 2 by a
-// blend time with one active row, while SLP crept 34 iterations).
+// That column is frozen where it is and A is settled: a partial point.
+// Before, only columns that no active row reached were frozen, and the
+// polish returned nothing (on the 1e5-segment seed-6 path four polishes
+// failed so, the residual held at exactly 2 by a blend time with one
+// active row, while SLP crept 34 iterations).
 TEST(Polish, ColumnsThatHoldTheResidualUpAreFrozen) {
   PolishProblem prob;
   prob.n = 4;
