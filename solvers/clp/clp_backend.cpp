@@ -165,6 +165,8 @@ class ClpBackend final : public LpBackend {
   bool RestoreBasis(const LpBasis& basis) override;
   bool SetStartingBasis(std::span<const BasisStatus> cols,
                         std::span<const BasisStatus> rows) override;
+  bool GetBasisStatus(std::span<BasisStatus> cols, std::span<BasisStatus> rows) const override;
+  std::unique_ptr<LpBackend> Spawn() const override;
 
   const std::string& last_error() const override { return last_error_; }
   std::string name() const override { return "clp"; }
@@ -783,6 +785,24 @@ bool ClpBackend::SetStartingBasis(std::span<const BasisStatus> cols,
   std::transform(rows.begin(), rows.end(), basis.row_status.begin(), code);
   return RestoreBasis(basis);
 }
+
+bool ClpBackend::GetBasisStatus(std::span<BasisStatus> cols, std::span<BasisStatus> rows) const {
+  if (!loaded_ || !has_basis_ || !model_->statusExists() ||
+      cols.size() != static_cast<size_t>(num_cols_) || rows.size() != static_cast<size_t>(num_rows_))
+    return false;
+  const auto neutral = [](ClpSimplex::Status s) {
+    switch (s) {
+      case ClpSimplex::basic: return BasisStatus::kBasic;
+      case ClpSimplex::atUpperBound: return BasisStatus::kAtUpper;
+      default: return BasisStatus::kAtLower;
+    }
+  };
+  for (int j = 0; j < num_cols_; ++j) cols[j] = neutral(model_->getColumnStatus(j));
+  for (int i = 0; i < num_rows_; ++i) rows[i] = neutral(model_->getRowStatus(i));
+  return true;
+}
+
+std::unique_ptr<LpBackend> ClpBackend::Spawn() const { return std::make_unique<ClpBackend>(); }
 
 }  // namespace
 

@@ -694,6 +694,32 @@ TEST(ClpBackendTest, StartingBasisGuess) {
   EXPECT_FALSE(lp->last_error().empty());
 }
 
+// GetBasisStatus is SetStartingBasis's inverse: the statuses of a solved
+// LP, given to a spawned backend holding the same model, need no pivots.
+TEST(ClpBackendTest, BasisStatusCarriesOverToASpawnedBackend) {
+  const LpModel m = RandomLp(6, 200, 300, 0.0);
+  auto lp = Loaded(m);
+  std::vector<BasisStatus> cols(m.num_cols), rows(m.num_rows);
+  EXPECT_FALSE(lp->GetBasisStatus(cols, rows));  // nothing solved yet
+  ASSERT_EQ(lp->Solve(Cold()), LpStatus::kOptimal);
+  ASSERT_GT(lp->iterations(), 0);
+  ASSERT_TRUE(lp->GetBasisStatus(cols, rows));
+  EXPECT_EQ(std::count(cols.begin(), cols.end(), BasisStatus::kBasic) +
+                std::count(rows.begin(), rows.end(), BasisStatus::kBasic),
+            m.num_rows);
+  EXPECT_FALSE(lp->GetBasisStatus(std::span(cols).first(10), rows));
+
+  std::unique_ptr<LpBackend> other = lp->Spawn();
+  ASSERT_NE(other, nullptr);
+  EXPECT_EQ(other->name(), "clp");
+  ASSERT_TRUE(other->Load(m));
+  ASSERT_TRUE(other->SetStartingBasis(cols, rows)) << other->last_error();
+  ASSERT_EQ(other->Solve({}), LpStatus::kOptimal);
+  EXPECT_EQ(other->iterations(), 0);
+  EXPECT_NEAR(other->objective_value(), lp->objective_value(),
+              1e-9 * (1.0 + std::fabs(lp->objective_value())));
+}
+
 // The point of the backend: after a small change, restarting from the old
 // basis must be cheaper than solving the changed LP from scratch.
 TEST(ClpBackendTest, WarmStartTakesFewerIterationsThanCold) {

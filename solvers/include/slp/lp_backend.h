@@ -129,6 +129,22 @@ class LpBackend {
     return false;
   }
 
+  /// The current basis in backend-neutral terms (the inverse of
+  /// SetStartingBasis: a nonbasic variable between its bounds, free or
+  /// fixed, counts as at its lower bound). Returns false if unsupported
+  /// (the default), on a size mismatch or when there is no basis.
+  [[nodiscard]] virtual bool GetBasisStatus(std::span<BasisStatus> cols,
+                                            std::span<BasisStatus> rows) const {
+    (void)cols;
+    (void)rows;
+    return false;
+  }
+
+  /// A new, empty backend of the same kind and settings, for side LPs
+  /// that must not disturb this one's model and basis (the windows of
+  /// TrustRegionOptions::first_lp_windows). Default: none (nullptr).
+  [[nodiscard]] virtual std::unique_ptr<LpBackend> Spawn() const { return nullptr; }
+
   /// Text of the last failure.
   [[nodiscard]] virtual const std::string& last_error() const = 0;
   /// Backend name, e.g. "clp".
