@@ -5,6 +5,7 @@ add_library(slp_core
   src/engine.cpp
   src/nlp_model.cpp
   src/lp_subproblem.cpp
+  src/lp_windows.cpp
   src/feasible_point.cpp
   src/trust_region.cpp
   src/kkt.cpp

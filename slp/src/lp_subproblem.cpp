@@ -37,7 +37,8 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
 
   // Elastic columns: one per finite side of each nonlinear row.
   elastic_row_.clear();
-  std::vector<double> elastic_sign;
+  elastic_sign_.clear();
+  std::vector<double>& elastic_sign = elastic_sign_;
   if (elastic_) {
     for (int i = 0; i < m; ++i) {
       if (model_.row_is_linear(i)) continue;
@@ -143,6 +144,12 @@ bool LinearizedLp::SetBox(std::span<const double> lower, std::span<const double>
 }
 
 bool LinearizedLp::CrashBasis(const EvaluatedPoint& p) {
+  std::vector<BasisStatus> cols, rows;
+  return CrashStatuses(p, cols, rows) && backend_.SetStartingBasis(cols, rows);
+}
+
+bool LinearizedLp::CrashStatuses(const EvaluatedPoint& p, std::vector<BasisStatus>& cols,
+                                 std::vector<BasisStatus>& rows) const {
   const int n = model_.n(), m = model_.m();
   if (m < n) return false;
   // Relative slack of each row at p, to its nearer finite bound (rows with
@@ -171,11 +178,11 @@ bool LinearizedLp::CrashBasis(const EvaluatedPoint& p) {
                     [](const Candidate& a, const Candidate& b) {
                       return a.slack < b.slack || (a.slack == b.slack && a.row < b.row);
                     });
-  std::vector<BasisStatus> cols(static_cast<std::size_t>(num_cols_), BasisStatus::kAtLower);
+  cols.assign(static_cast<std::size_t>(num_cols_), BasisStatus::kAtLower);
   std::fill(cols.begin(), cols.begin() + n, BasisStatus::kBasic);
-  std::vector<BasisStatus> rows(static_cast<std::size_t>(m), BasisStatus::kBasic);
+  rows.assign(static_cast<std::size_t>(m), BasisStatus::kBasic);
   for (int q = 0; q < n; ++q) rows[rows_by_slack[q].row] = rows_by_slack[q].status;
-  return backend_.SetStartingBasis(cols, rows);
+  return true;
 }
 
 LpStatus LinearizedLp::Solve(const LpSolveOptions& options) {

@@ -22,6 +22,13 @@
 
 namespace slp::internal {
 
+/// What LinearizedLp::WindowBasis did.
+struct WindowBasisStats {
+  int windows = 0;          ///< Window LPs solved.
+  long long pivots = 0;     ///< Their simplex iterations, summed.
+  double seconds = 0.0;     ///< Wall time of the whole guess.
+};
+
 class LinearizedLp {
  public:
   LinearizedLp(const NlpModel& model, LpBackend& backend, bool elastic);
@@ -47,6 +54,29 @@ class LinearizedLp {
   /// elastic columns at 0. Returns false, leaving the backend as it was, if
   /// fewer than n rows have a finite bound or the backend takes no guess.
   [[nodiscard]] bool CrashBasis(const EvaluatedPoint& p);
+  /// CrashBasis's guess, without giving it to the backend.
+  [[nodiscard]] bool CrashStatuses(const EvaluatedPoint& p, std::vector<BasisStatus>& cols,
+                                   std::vector<BasisStatus>& rows) const;
+  /// Gives the backend a starting basis assembled from small LPs, each
+  /// the loaded LP restricted to a window of columns (the rest held at
+  /// p.x, elastic columns of rows outside at 0): the columns in
+  /// breadth-first order of the row graph (a chain's order, for a path),
+  /// cut into windows of `window_columns`, each solved with `margin`
+  /// columns of its neighbours on both sides; a window's own columns and
+  /// the rows whose first column (in that order) is its own take their
+  /// status from its solution. A cold LP of a long chain costs per pivot
+  /// in proportion to its size, so that small LPs reach nearly the whole
+  /// optimal basis for a fraction of the cost; the full LP then repairs the
+  /// seams. The objective is weight * gradient on x and penalty on the
+  /// elastic columns, the Jacobian p.jacobian, the box the last SetBox.
+  /// Returns false (the backend as it was) with fewer than two windows,
+  /// when the backend cannot spawn one for the windows, or when a window
+  /// LP fails. With from_crash each window LP starts from CrashStatuses
+  /// restricted to it (else from its slack basis). The windows' time and
+  /// pivots count in seconds() and total_iterations().
+  [[nodiscard]] bool WindowBasis(const EvaluatedPoint& p, std::span<const double> gradient,
+                                 double weight, double penalty, int window_columns, int margin,
+                                 bool from_crash, WindowBasisStats* stats = nullptr);
   /// Solves and accumulates timing and iteration counts.
   [[nodiscard]] LpStatus Solve(const LpSolveOptions& options);
 
@@ -88,6 +118,7 @@ class LinearizedLp {
   std::vector<double> row_lower_, row_upper_;
   std::vector<double> box_lower_, box_upper_;  // x part of the column bounds
   std::vector<int> elastic_row_;        // per elastic column: its row
+  std::vector<double> elastic_sign_;    // per elastic column: +1 (lower side) or -1
   double seconds_ = 0.0;
   int solves_ = 0;
   int last_iterations_ = 0;

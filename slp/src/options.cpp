@@ -94,6 +94,8 @@ std::string SolverOptions::Validate() const {
             "trust_region.escape_settled_scale must be in (0, 1]");
   c.Require(t.escape_local_rings >= 0, "trust_region.escape_local_rings must be >= 0");
   c.Require(t.frozen_corner_rings >= 0, "trust_region.frozen_corner_rings must be >= 0");
+  c.Require(t.first_lp_windows >= 0, "trust_region.first_lp_windows must be >= 0");
+  c.Require(t.first_lp_window_margin >= 0, "trust_region.first_lp_window_margin must be >= 0");
   c.Positive("trust_region.initial_penalty", t.initial_penalty);
   c.Positive("trust_region.max_penalty", t.max_penalty);
   c.Require(t.initial_penalty <= t.max_penalty,

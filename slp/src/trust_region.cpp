@@ -413,6 +413,10 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
     }
     LpSolveOptions solve_options = ctx.LpOptions();
     if (lp.solves() == 0) solve_options.algorithm = t.first_lp_algorithm;
+    // A window basis replaces the crash guess (the windows start from it).
+    if (lp.solves() == 0 && t.first_lp_windows > 0)
+      (void)lp.WindowBasis(x, x.gradient, weight, nu, t.first_lp_windows, t.first_lp_window_margin,
+                           t.crash_first_lp);
     LpStatus status = SolveWithRetry(lp, solve_options);
     double lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : 0.0;
     // Steering: ask the LP to remove at least a fraction of the linearised

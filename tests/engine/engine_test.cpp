@@ -1,6 +1,7 @@
 // engine_test.cpp — MAP, DAPA and the shared machinery on small NLPs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -196,6 +197,110 @@ TEST(LinearizedLp, RelinearizeWithAnotherJacobianKeepsTheCoefficients) {
   // And it is not the LP at the trial point itself.
   ASSERT_TRUE(lp.Relinearize(trial));
   EXPECT_NE(backend.values, values);
+}
+
+// A chain: max sum x_j, x_j in [0, 2], rows x_j + x_{j+1} + 0.1 x_j^2 <= c_j
+// (c_j between 1.3 and 1.7), like a path's segments and blends: each column
+// meets only its two rows. Its LP from the slack basis pivots along the
+// whole chain.
+class ChainProblem : public Problem {
+ public:
+  explicit ChainProblem(int n) : n_(n) {}
+  int num_variables() const override { return n_; }
+  int num_constraints() const override { return n_ - 1; }
+  void variable_bounds(std::span<double> lo, std::span<double> up) const override {
+    std::fill(lo.begin(), lo.end(), 0.0);
+    std::fill(up.begin(), up.end(), 2.0);
+  }
+  void constraint_bounds(std::span<double> lo, std::span<double> up) const override {
+    for (int i = 0; i + 1 < n_; ++i) {
+      lo[i] = -kInfinity;
+      up[i] = 1.5 + 0.2 * std::sin(0.7 * i);
+    }
+  }
+  bool objective_is_linear() const override { return true; }
+  EvalStatus objective(std::span<const double> x, double& v) const override {
+    v = 0.0;
+    for (double xi : x) v -= xi;
+    return EvalStatus::kOk;
+  }
+  EvalStatus objective_gradient(std::span<const double>, std::span<double> g) const override {
+    std::fill(g.begin(), g.end(), -1.0);
+    return EvalStatus::kOk;
+  }
+  EvalStatus constraints(std::span<const double> x, std::span<double> g) const override {
+    for (int i = 0; i + 1 < n_; ++i) g[i] = x[i] + x[i + 1] + 0.1 * x[i] * x[i];
+    return EvalStatus::kOk;
+  }
+  SparsityPattern jacobian_structure() const override {
+    SparsityPattern p;
+    for (int i = 0; i + 1 < n_; ++i) {
+      p.rows.insert(p.rows.end(), {i, i});
+      p.cols.insert(p.cols.end(), {i, i + 1});
+    }
+    return p;
+  }
+  EvalStatus jacobian_values(std::span<const double> x, std::span<double> v) const override {
+    for (int i = 0; i + 1 < n_; ++i) {
+      v[2 * i] = 1.0 + 0.2 * x[i];
+      v[2 * i + 1] = 1.0;
+    }
+    return EvalStatus::kOk;
+  }
+
+ private:
+  int n_;
+};
+
+// TrustRegionOptions::first_lp_windows: the bases of window LPs (the
+// columns in breadth-first order, here the chain's own) joined into one
+// are (nearly) the full LP's optimal basis, so the full LP then needs few
+// pivots, and it ends at the same optimum as from the slack basis.
+TEST(LinearizedLp, WindowBasisLeavesTheFullLpFewPivots) {
+  constexpr int kN = 3000;
+  ChainProblem chain(kN);
+  internal::NlpModel model(chain, {});
+  ASSERT_TRUE(model.error().empty()) << model.error();
+  internal::EvaluatedPoint x;
+  x.x.assign(kN, 0.1);
+  ASSERT_TRUE(model.EvaluateValues(x));
+  ASSERT_TRUE(model.EvaluateDerivatives(x));
+  ASSERT_TRUE(model.IsFeasible(x));
+  const auto prepared = [&](LpBackend& backend) {
+    auto lp = std::make_unique<internal::LinearizedLp>(model, backend, /*elastic=*/true);
+    EXPECT_TRUE(lp->Load(x));
+    EXPECT_TRUE(lp->SetBox(model.x_lower(), model.x_upper()));
+    EXPECT_TRUE(lp->SetObjective(x.gradient, 1.0, 10.0));
+    return lp;
+  };
+  const auto sum = [](std::span<const double> v) {
+    double s = 0.0;
+    for (double e : v) s += e;
+    return s;
+  };
+  LpSolveOptions cold;
+  cold.warm_start = false;
+  auto slack_backend = MakeClpBackend();
+  auto slack = prepared(*slack_backend);
+  ASSERT_EQ(slack->Solve(cold), LpStatus::kOptimal);
+  const int slack_pivots = slack->last_iterations();
+  ASSERT_GT(slack_pivots, kN / 4);
+
+  auto backend = MakeClpBackend();
+  auto lp = prepared(*backend);
+  // One window is no windows: the backend is left as it was.
+  EXPECT_FALSE(lp->WindowBasis(x, x.gradient, 1.0, 10.0, kN, 20, false));
+  EXPECT_EQ(lp->total_iterations(), 0);
+  internal::WindowBasisStats stats;
+  ASSERT_TRUE(lp->WindowBasis(x, x.gradient, 1.0, 10.0, 200, 20, false, &stats));
+  EXPECT_EQ(stats.windows, 15);
+  EXPECT_GT(stats.pivots, 0);
+  EXPECT_EQ(lp->total_iterations(), stats.pivots);  // counted as LP work
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal);
+  EXPECT_LT(lp->last_iterations(), slack_pivots / 10)
+      << "from the windows' basis " << lp->last_iterations() << " pivots, from slacks " << slack_pivots;
+  EXPECT_NEAR(sum(lp->x()), sum(slack->x()), 1e-9 * kN);
+  EXPECT_NEAR(lp->ElasticSum(), 0.0, 1e-12);
 }
 
 // The best feasible point is kept with its values only: its Jacobian was

@@ -226,6 +226,18 @@ struct TrustRegionOptions {
   /// 25 860 -> 8 525 pivots at 1e4 segments and 77 130 -> 26 540 at 3e4
   /// (docs/benchmarks.md, eighth session).
   bool crash_first_lp = false;
+  /// The first LP's starting basis from window LPs
+  /// (docs/algorithms.md, "Window LPs for the first basis"): the columns
+  /// in breadth-first order of the row graph cut into windows of this many,
+  /// each window's LP (the rest held at the start point) solved alone with
+  /// first_lp_window_margin columns of its neighbours, their bases joined
+  /// and the full LP solved from there. For long chain-like problems,
+  /// where a cold LP's pivots cost in proportion to its length. 0: off
+  /// (the default; also when there would be fewer than two windows).
+  int first_lp_windows = 0;
+  /// Columns of each neighbour a window LP includes but takes no status
+  /// from (see first_lp_windows).
+  int first_lp_window_margin = 256;
   /// Second-order (EQP) step, as in SLQP: the LP's active rows and bound
   /// columns form a working set, an equality-constrained QP with the
   /// finite-difference Hessian of the Lagrangian (LP duals as multipliers,
