@@ -71,6 +71,11 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   // (the cold LP took a third of the slack start's pivots from 1e3 to 1e5
   // segments; docs/benchmarks.md, eighth session).
   o.trust_region.crash_first_lp = !s.first_lp_slack_basis;
+  // On a long path the first LP starts from window LPs' bases (the 1e5
+  // seed-6 path: its first LP 5.2 s -> 2.4 s, windows included; whole
+  // solves in docs/benchmarks.md, twenty-fifth session). Paths of fewer
+  // than two windows (4000 segments) are unaffected.
+  if (!s.first_lp_slack_basis && !s.no_first_lp_windows) o.trust_region.first_lp_windows = 4000;
   o.trust_region.backtrack_rejected_steps = !s.no_backtracking;
   o.trust_region.polish_lp_active_rows = !s.no_lp_active_polish;
   o.trust_region.polish_once_f_stops = !s.no_stall_polish;

@@ -39,6 +39,9 @@ struct PlanSettings {
   /// TR: first LP from CLP's slack basis instead of the start point's
   /// active set (TrustRegionOptions::crash_first_lp, on by default).
   bool first_lp_slack_basis = false;
+  /// TR: no window LPs for the first LP's basis on long paths
+  /// (TrustRegionOptions::first_lp_windows, on by default).
+  bool no_first_lp_windows = false;
   /// TR: shrink the radius and solve a new LP after every rejected step,
   /// without first trying 1/2 and 1/4 of the LP step
   /// (TrustRegionOptions::backtrack_rejected_steps, on by default).

@@ -146,6 +146,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.crash_first_lp = ParseBool(k, v);
        }},
+      {{"tr_windows"},
+       "trust region: columns per window LP for the first LP's basis, 0 = off (default 0; pathplan uses 4000)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.first_lp_windows = ParseInt(k, v);
+       }},
       {{"tr_backtrack"},
        "trust region: try 1/2 and 1/4 of a rejected LP step before a new LP, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {
