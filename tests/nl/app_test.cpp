@@ -294,6 +294,19 @@ TEST(App, CrashSwitchKeepsTheOptimum) {
   EXPECT_NE(bad.err.find("tr_crash"), std::string::npos) << bad.err;
 }
 
+// tr_windows=1: the first LP's basis from window LPs of one column each
+// (hs022's two variables: two windows, each with its neighbour as margin)
+// ends at the same optimum; a negative count is refused.
+TEST(App, WindowsSwitchKeepsTheOptimum) {
+  const std::string out = ScratchDir("cli") + "/hs022_windows.json";
+  RunResult r = RunSlp({NlDir() + "/hs022.nl", "-q", "-o", out, "tr_crash=1", "tr_windows=1"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(json::parse(ReadFileText(out)).at("objective").get<double>(), 1.0, 1e-8);
+  RunResult bad = RunSlp({NlDir() + "/hs022.nl", "-q", "tr_windows=-1"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("first_lp_windows"), std::string::npos) << bad.err;
+}
+
 TEST(App, FiniteDifferencesFlagSolvesToo) {
   const std::string out = ScratchDir("cli") + "/hs022_fd.json";
   RunResult r = RunSlp({NlDir() + "/hs022.nl", "--finite-differences", "-q", "-o", out});

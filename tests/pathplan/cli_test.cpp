@@ -139,6 +139,22 @@ TEST(Cli, NoBranchJumpsKeepsTheSlowBranch) {
   EXPECT_GT(jb["segment_times"][1].get<double>(), 0.5);
 }
 
+// --no-first-lp-windows is accepted; below two windows (about 4000
+// segments) the windows do not run, so the schedule is the default's.
+TEST(Cli, NoFirstLpWindowsFlag) {
+  const auto f = Tmp("generated-windows.json");
+  ASSERT_EQ(Exec("generate --segments 20 --seed 3 --output " + f.string()).code, 0);
+  const auto on = Tmp("windows-on.json"), off = Tmp("windows-off.json");
+  CliRun a = Exec("solve " + f.string() + " --quiet --output " + on.string());
+  ASSERT_EQ(a.code, 0) << a.out;
+  CliRun b = Exec("solve " + f.string() + " --quiet --no-first-lp-windows --output " + off.string());
+  ASSERT_EQ(b.code, 0) << b.out;
+  std::ifstream fa(on), fb(off);
+  const auto ja = nlohmann::json::parse(fa), jb = nlohmann::json::parse(fb);
+  EXPECT_EQ(ja["status"], "converged");
+  EXPECT_EQ(ja["total_time"].get<double>(), jb["total_time"].get<double>());
+}
+
 TEST(Cli, GenerateThenSolve) {
   const auto f = Tmp("generated.json");
   CliRun g = Exec("generate --segments 20 --seed 7 --output " + f.string());
