@@ -38,17 +38,16 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
   // Elastic columns: one per finite side of each nonlinear row.
   elastic_row_.clear();
   elastic_sign_.clear();
-  std::vector<double>& elastic_sign = elastic_sign_;
   if (elastic_) {
     for (int i = 0; i < m; ++i) {
       if (model_.row_is_linear(i)) continue;
       if (std::isfinite(model_.g_lower()[i])) {  // J x + e >= lo
         elastic_row_.push_back(i);
-        elastic_sign.push_back(1.0);
+        elastic_sign_.push_back(1.0);
       }
       if (std::isfinite(model_.g_upper()[i])) {  // J x - e <= up
         elastic_row_.push_back(i);
-        elastic_sign.push_back(-1.0);
+        elastic_sign_.push_back(-1.0);
       }
     }
   }
@@ -76,7 +75,7 @@ bool LinearizedLp::Load(const EvaluatedPoint& p) {
   for (int c = 0; c < ne; ++c) {
     const int pos = lp.col_start[n + c];
     lp.row_index[pos] = elastic_row_[c];
-    lp.values[pos] = elastic_sign[c];
+    lp.values[pos] = elastic_sign_[c];
   }
   nonlinear_entries_.clear();
   nonlinear_positions_.clear();

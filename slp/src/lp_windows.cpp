@@ -17,24 +17,10 @@
 #include <vector>
 
 #include "lp_subproblem.h"
+#include "sparse_kkt.h"
 
 namespace slp::internal {
 namespace {
-
-/// Column-wise index of the pattern: entries of column j are
-/// entries[start[j] .. start[j + 1]).
-struct ColumnEntries {
-  std::vector<int> start, entries;
-  explicit ColumnEntries(const NlpModel& model) {
-    const SparsityPattern& pat = model.pattern();
-    start.assign(static_cast<std::size_t>(model.n()) + 1, 0);
-    for (std::size_t k = 0; k < pat.size(); ++k) ++start[pat.cols[k] + 1];
-    for (int j = 0; j < model.n(); ++j) start[j + 1] += start[j];
-    entries.resize(pat.size());
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < pat.size(); ++k) entries[fill[pat.cols[k]]++] = static_cast<int>(k);
-  }
-};
 
 /// Columns in breadth-first order over "shares a row", each component from
 /// its lowest-numbered column.
