@@ -22,6 +22,13 @@
 
 namespace slp::internal {
 
+/// Where each window LP of LinearizedLp::WindowBasis starts.
+enum class WindowStart {
+  kSlack,         ///< its slack basis
+  kCrash,         ///< CrashStatuses at the point, restricted to the window
+  kCurrentBasis,  ///< the backend's current basis, restricted to the window
+};
+
 /// What LinearizedLp::WindowBasis did.
 struct WindowBasisStats {
   int windows = 0;          ///< Window LPs solved.
@@ -71,12 +78,13 @@ class LinearizedLp {
   /// elastic columns, the Jacobian p.jacobian, the box the last SetBox.
   /// Returns false (the backend as it was) with fewer than two windows,
   /// when the backend cannot spawn one for the windows, or when a window
-  /// LP fails. With from_crash each window LP starts from CrashStatuses
-  /// restricted to it (else from its slack basis). The windows' time and
-  /// pivots count in seconds() and total_iterations().
+  /// LP fails. `start` says where each window LP starts (a start that is
+  /// not available, no crash guess or no basis yet, falls back to the slack
+  /// basis). The windows' time and pivots count in seconds() and
+  /// total_iterations().
   [[nodiscard]] bool WindowBasis(const EvaluatedPoint& p, std::span<const double> gradient,
                                  double weight, double penalty, int window_columns, int margin,
-                                 bool from_crash, WindowBasisStats* stats = nullptr);
+                                 WindowStart start, WindowBasisStats* stats = nullptr);
   /// Solves and accumulates timing and iteration counts.
   [[nodiscard]] LpStatus Solve(const LpSolveOptions& options);
 

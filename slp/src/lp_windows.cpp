@@ -60,7 +60,7 @@ std::vector<int> BreadthFirstOrder(const NlpModel& model, const ColumnEntries& c
 
 bool LinearizedLp::WindowBasis(const EvaluatedPoint& p, std::span<const double> gradient,
                                double weight, double penalty, int window_columns, int margin,
-                               bool from_crash, WindowBasisStats* stats) {
+                               WindowStart start, WindowBasisStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = model_.n(), m = model_.m();
   if (window_columns <= 0 || margin < 0 || n < 2 * window_columns ||
@@ -92,11 +92,20 @@ bool LinearizedLp::WindowBasis(const EvaluatedPoint& p, std::span<const double> 
   std::fill(col_status.begin(), col_status.begin() + n, BasisStatus::kBasic);
   std::vector<BasisStatus> row_status(static_cast<std::size_t>(m), BasisStatus::kBasic);
 
-  // Each window starts from the crash guess restricted to it (when there
-  // is one): CLP's full LP from that guess ends at a vertex whose later
-  // warm starts are cheap, and the windows should pick the same kind.
+  // Each window starts from the crash guess (first LP) or the current
+  // basis (a relinearized LP) restricted to it: CLP's full LP from the
+  // crash guess ends at a vertex whose later warm starts are cheap, and the
+  // windows should pick the same kind; after a relinearization the last
+  // optimal basis is nearly right, as it is for the full LP's warm start.
   std::vector<BasisStatus> crash_cols, crash_rows;
-  const bool crash = from_crash && CrashStatuses(p, crash_cols, crash_rows);
+  bool crash = false;
+  if (start == WindowStart::kCrash) {
+    crash = CrashStatuses(p, crash_cols, crash_rows);
+  } else if (start == WindowStart::kCurrentBasis) {
+    crash_cols.resize(static_cast<std::size_t>(num_cols_));
+    crash_rows.resize(static_cast<std::size_t>(m));
+    crash = backend_.GetBasisStatus(crash_cols, crash_rows);
+  }
   std::vector<int> local_col(static_cast<std::size_t>(n), -1), local_row(static_cast<std::size_t>(m), -1);
   std::vector<int> window_cols, window_rows;
   std::vector<BasisStatus> wcol, wrow;

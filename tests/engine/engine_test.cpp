@@ -289,10 +289,10 @@ TEST(LinearizedLp, WindowBasisLeavesTheFullLpFewPivots) {
   auto backend = MakeClpBackend();
   auto lp = prepared(*backend);
   // One window is no windows: the backend is left as it was.
-  EXPECT_FALSE(lp->WindowBasis(x, x.gradient, 1.0, 10.0, kN, 20, false));
+  EXPECT_FALSE(lp->WindowBasis(x, x.gradient, 1.0, 10.0, kN, 20, internal::WindowStart::kSlack));
   EXPECT_EQ(lp->total_iterations(), 0);
   internal::WindowBasisStats stats;
-  ASSERT_TRUE(lp->WindowBasis(x, x.gradient, 1.0, 10.0, 200, 20, false, &stats));
+  ASSERT_TRUE(lp->WindowBasis(x, x.gradient, 1.0, 10.0, 200, 20, internal::WindowStart::kSlack, &stats));
   EXPECT_EQ(stats.windows, 15);
   EXPECT_GT(stats.pivots, 0);
   EXPECT_EQ(lp->total_iterations(), stats.pivots);  // counted as LP work
@@ -300,6 +300,67 @@ TEST(LinearizedLp, WindowBasisLeavesTheFullLpFewPivots) {
   EXPECT_LT(lp->last_iterations(), slack_pivots / 10)
       << "from the windows' basis " << lp->last_iterations() << " pivots, from slacks " << slack_pivots;
   EXPECT_NEAR(sum(lp->x()), sum(slack->x()), 1e-9 * kN);
+  EXPECT_NEAR(lp->ElasticSum(), 0.0, 1e-12);
+}
+
+// TrustRegionOptions::relinearized_window_pivot_fraction: after a step
+// the windows start from the last LP's basis restricted to them, so they
+// pivot far less than from their slack bases, and the full LP at the new
+// point then needs few pivots and ends at its own optimum (that of a cold
+// solve of the same LP).
+TEST(LinearizedLp, WindowsFromTheCurrentBasisStartWhereTheLastLpEnded) {
+  constexpr int kN = 3000;
+  ChainProblem chain(kN);
+  internal::NlpModel model(chain, {});
+  ASSERT_TRUE(model.error().empty()) << model.error();
+  const auto evaluated = [&](std::vector<double> at) {
+    internal::EvaluatedPoint q;
+    q.x = std::move(at);
+    EXPECT_TRUE(model.EvaluateValues(q));
+    EXPECT_TRUE(model.EvaluateDerivatives(q));
+    return q;
+  };
+  const auto prepared = [&](LpBackend& backend, const internal::EvaluatedPoint& at) {
+    auto lp = std::make_unique<internal::LinearizedLp>(model, backend, /*elastic=*/true);
+    EXPECT_TRUE(lp->Load(at));
+    EXPECT_TRUE(lp->SetBox(model.x_lower(), model.x_upper()));
+    EXPECT_TRUE(lp->SetObjective(at.gradient, 1.0, 10.0));
+    return lp;
+  };
+  const auto sum = [](std::span<const double> v) {
+    double s = 0.0;
+    for (double e : v) s += e;
+    return s;
+  };
+  LpSolveOptions cold;
+  cold.warm_start = false;
+  const internal::EvaluatedPoint x = evaluated(std::vector<double>(kN, 0.1));
+  auto backend = MakeClpBackend();
+  auto lp = prepared(*backend, x);
+  ASSERT_EQ(lp->Solve(cold), LpStatus::kOptimal);
+  // Half way to the LP's point: a new linearization, near the old one.
+  std::vector<double> half = lp->Point();
+  for (int j = 0; j < kN; ++j) half[j] = 0.5 * (half[j] + x.x[j]);
+  const internal::EvaluatedPoint y = evaluated(half);
+  ASSERT_TRUE(lp->Relinearize(y));
+  ASSERT_TRUE(lp->SetObjective(y.gradient, 1.0, 10.0));
+
+  auto reference_backend = MakeClpBackend();
+  auto reference = prepared(*reference_backend, y);
+  ASSERT_EQ(reference->Solve(cold), LpStatus::kOptimal);
+  auto slack_backend = MakeClpBackend();
+  auto slack = prepared(*slack_backend, y);
+  internal::WindowBasisStats from_slack, from_basis;
+  ASSERT_TRUE(slack->WindowBasis(y, y.gradient, 1.0, 10.0, 200, 20, internal::WindowStart::kSlack,
+                                 &from_slack));
+  ASSERT_TRUE(lp->WindowBasis(y, y.gradient, 1.0, 10.0, 200, 20,
+                              internal::WindowStart::kCurrentBasis, &from_basis));
+  EXPECT_EQ(from_basis.windows, 15);
+  EXPECT_LT(2 * from_basis.pivots, from_slack.pivots)
+      << "from the last basis " << from_basis.pivots << ", from slacks " << from_slack.pivots;
+  ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal);
+  EXPECT_LT(lp->last_iterations(), kN / 10);
+  EXPECT_NEAR(sum(lp->x()), sum(reference->x()), 1e-9 * kN);
   EXPECT_NEAR(lp->ElasticSum(), 0.0, 1e-12);
 }
 
