@@ -70,6 +70,7 @@ PlanSettings SettingsFrom(const SolveArgs& a) {
   s.first_lp_barrier = a.first_lp_barrier;
   s.first_lp_slack_basis = a.first_lp_slack_basis;
   s.no_first_lp_windows = a.no_first_lp_windows;
+  s.no_relinearized_lp_windows = a.no_relinearized_lp_windows;
   s.no_backtracking = a.no_backtracking;
   s.no_lp_active_polish = a.no_lp_active_polish;
   s.no_stall_polish = a.no_stall_polish;

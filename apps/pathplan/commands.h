@@ -24,6 +24,7 @@ struct SolveArgs {
   bool first_lp_barrier = false;  ///< --first-lp barrier
   bool first_lp_slack_basis = false;  ///< --first-lp-slack-basis
   bool no_first_lp_windows = false;   ///< --no-first-lp-windows
+  bool no_relinearized_lp_windows = false;  ///< --no-relinearized-lp-windows
   bool no_backtracking = false;       ///< --no-backtracking
   bool no_lp_active_polish = false;   ///< --no-lp-active-polish
   bool no_stall_polish = false;       ///< --no-stall-polish

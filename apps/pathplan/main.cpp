@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
               "Trust region: start the first LP from the slack basis, not the start point's active set");
   s->add_flag("--no-first-lp-windows", solve.no_first_lp_windows,
               "Trust region: on long paths, no window LPs for the first LP's starting basis");
+  s->add_flag("--no-relinearized-lp-windows", solve.no_relinearized_lp_windows,
+              "Trust region: on long paths, no window LPs for the LPs after the first steps");
   s->add_flag("--no-backtracking", solve.no_backtracking,
               "Trust region: after a rejected step shrink the radius and solve a new LP, without trying 1/2 and 1/4 of the step");
   s->add_flag("--no-lp-active-polish", solve.no_lp_active_polish,

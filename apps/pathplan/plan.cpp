@@ -76,6 +76,13 @@ slp::SolverOptions MakeOptions(const slp::path::PathProblem& problem, const Plan
   // solves in docs/benchmarks.md, twenty-fifth session). Paths of fewer
   // than two windows (4000 segments) are unaffected.
   if (!s.first_lp_slack_basis && !s.no_first_lp_windows) o.trust_region.first_lp_windows = 4000;
+  // And so do the LPs after the first steps while they need many pivots
+  // (at 1e5 segments the early ones take 10 000-30 000, at 85 us each in
+  // CLP's primal; 8000 is where the windows began to pay there). The 1e5
+  // seeds 1-8: 336.3 -> 295.7 s; 1e4 no LP that large, 3e4 neutral
+  // (docs/benchmarks.md, twenty-sixth session).
+  if (o.trust_region.first_lp_windows > 0 && !s.no_relinearized_lp_windows)
+    o.trust_region.relinearized_window_pivots = 8000;
   o.trust_region.backtrack_rejected_steps = !s.no_backtracking;
   o.trust_region.polish_lp_active_rows = !s.no_lp_active_polish;
   o.trust_region.polish_once_f_stops = !s.no_stall_polish;

@@ -42,6 +42,10 @@ struct PlanSettings {
   /// TR: no window LPs for the first LP's basis on long paths
   /// (TrustRegionOptions::first_lp_windows, on by default).
   bool no_first_lp_windows = false;
+  /// TR: no window LPs for the LPs after the first steps, which need many
+  /// pivots (TrustRegionOptions::relinearized_window_pivot_fraction, on by
+  /// default where the first LP's windows are).
+  bool no_relinearized_lp_windows = false;
   /// TR: shrink the radius and solve a new LP after every rejected step,
   /// without first trying 1/2 and 1/4 of the LP step
   /// (TrustRegionOptions::backtrack_rejected_steps, on by default).

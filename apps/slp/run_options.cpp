@@ -151,6 +151,11 @@ const std::vector<OptionDef>& Table() {
        [](RunSettings& s, const std::string& k, const std::string& v) {
          s.solver.trust_region.first_lp_windows = ParseInt(k, v);
        }},
+      {{"tr_relin_windows"},
+       "trust region: window LPs also after a step while the last LP at a new point took this many pivots, 0 = off (default 0; pathplan uses 8000)",
+       [](RunSettings& s, const std::string& k, const std::string& v) {
+         s.solver.trust_region.relinearized_window_pivots = ParseInt(k, v);
+       }},
       {{"tr_backtrack"},
        "trust region: try 1/2 and 1/4 of a rejected LP step before a new LP, 0/1 (default 1)",
        [](RunSettings& s, const std::string& k, const std::string& v) {

@@ -96,6 +96,8 @@ std::string SolverOptions::Validate() const {
   c.Require(t.frozen_corner_rings >= 0, "trust_region.frozen_corner_rings must be >= 0");
   c.Require(t.first_lp_windows >= 0, "trust_region.first_lp_windows must be >= 0");
   c.Require(t.first_lp_window_margin >= 0, "trust_region.first_lp_window_margin must be >= 0");
+  c.Require(t.relinearized_window_pivots >= 0,
+            "trust_region.relinearized_window_pivots must be >= 0");
   c.Positive("trust_region.initial_penalty", t.initial_penalty);
   c.Positive("trust_region.max_penalty", t.max_penalty);
   c.Require(t.initial_penalty <= t.max_penalty,

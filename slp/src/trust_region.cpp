@@ -396,6 +396,9 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
     end.kkt_x = x.x;
     return end;
   };
+  // The point of the last LP at a new linearization, and its pivots.
+  std::vector<double> x_of_last_new_point_lp;
+  int pivots_of_last_new_point_lp = 0;
   for (int k = 1;; ++k) {
     if (k > max_iterations) break;
     if (ctx.TimeUp()) { outcome = {SolveStatus::kTimeLimit, "time limit reached"}; break; }
@@ -416,8 +419,19 @@ Outcome RunTrustRegion(SolveContext& ctx, EvaluatedPoint& x, bool phase1,
     // A window basis replaces the crash guess (the windows start from it).
     if (lp.solves() == 0 && t.first_lp_windows > 0)
       (void)lp.WindowBasis(x, x.gradient, weight, nu, t.first_lp_windows, t.first_lp_window_margin,
-                           t.crash_first_lp);
+                           t.crash_first_lp ? WindowStart::kCrash : WindowStart::kSlack);
+    // An LP at a new point after one that needed many pivots: window LPs
+    // from the current basis (relinearized_window_pivots).
+    const bool new_point = lp.solves() > 0 && x.x != x_of_last_new_point_lp;
+    if (new_point && t.first_lp_windows > 0 && t.relinearized_window_pivots > 0 &&
+        pivots_of_last_new_point_lp >= t.relinearized_window_pivots)
+      (void)lp.WindowBasis(x, x.gradient, weight, nu, t.first_lp_windows, t.first_lp_window_margin,
+                           WindowStart::kCurrentBasis);
     LpStatus status = SolveWithRetry(lp, solve_options);
+    if (lp.solves() == 1 || new_point) {
+      x_of_last_new_point_lp = x.x;
+      pivots_of_last_new_point_lp = lp.total_iterations() - it_before;
+    }
     double lin_inf = status == LpStatus::kOptimal ? lp.ElasticSum() : 0.0;
     // Steering: ask the LP to remove at least a fraction of the linearised
     // infeasibility that is removable inside this box.

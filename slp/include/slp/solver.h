@@ -238,6 +238,17 @@ struct TrustRegionOptions {
   /// Columns of each neighbour a window LP includes but takes no status
   /// from (see first_lp_windows).
   int first_lp_window_margin = 256;
+  /// With first_lp_windows: an LP at a new point (after an accepted step,
+  /// the Jacobian changed) also starts from window LPs, each started from
+  /// the current basis restricted to it, when the last LP at a new point
+  /// took at least this many pivots (its windows' included). Warm-started
+  /// from the old basis, such an LP's pivots cost in proportion to its
+  /// length (CLP's dual hands it to its primal, which prices every
+  /// column), while in the windows they cost a few microseconds; the
+  /// windows' fixed cost is about that of one full LP. Both grow with the
+  /// LP's length, so the pivot count at which the windows pay is about the
+  /// same at every length (the path LPs: ~6000). 0: off (the default).
+  int relinearized_window_pivots = 0;
   /// Second-order (EQP) step, as in SLQP: the LP's active rows and bound
   /// columns form a working set, an equality-constrained QP with the
   /// finite-difference Hessian of the Lagrangian (LP duals as multipliers,
