@@ -307,6 +307,16 @@ TEST(App, WindowsSwitchKeepsTheOptimum) {
   EXPECT_NE(bad.err.find("first_lp_windows"), std::string::npos) << bad.err;
 }
 
+TEST(App, RelinearizedWindowsSwitchKeepsTheOptimum) {
+  const std::string out = ScratchDir("cli") + "/hs022_relin_windows.json";
+  RunResult r = RunSlp({NlDir() + "/hs022.nl", "-q", "-o", out, "tr_windows=1", "tr_relin_windows=1"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(json::parse(ReadFileText(out)).at("objective").get<double>(), 1.0, 1e-8);
+  RunResult bad = RunSlp({NlDir() + "/hs022.nl", "-q", "tr_relin_windows=-3"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("relinearized_window_pivots"), std::string::npos) << bad.err;
+}
+
 TEST(App, FiniteDifferencesFlagSolvesToo) {
   const std::string out = ScratchDir("cli") + "/hs022_fd.json";
   RunResult r = RunSlp({NlDir() + "/hs022.nl", "--finite-differences", "-q", "-o", out});

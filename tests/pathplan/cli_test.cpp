@@ -155,6 +155,21 @@ TEST(Cli, NoFirstLpWindowsFlag) {
   EXPECT_EQ(ja["total_time"].get<double>(), jb["total_time"].get<double>());
 }
 
+// Short paths have no windows, so the flag leaves their schedule alone.
+TEST(Cli, NoRelinearizedLpWindowsFlag) {
+  const auto f = Tmp("generated-relin-windows.json");
+  ASSERT_EQ(Exec("generate --segments 20 --seed 4 --output " + f.string()).code, 0);
+  const auto on = Tmp("relin-windows-on.json"), off = Tmp("relin-windows-off.json");
+  CliRun a = Exec("solve " + f.string() + " --quiet --output " + on.string());
+  ASSERT_EQ(a.code, 0) << a.out;
+  CliRun b = Exec("solve " + f.string() + " --quiet --no-relinearized-lp-windows --output " + off.string());
+  ASSERT_EQ(b.code, 0) << b.out;
+  std::ifstream fa(on), fb(off);
+  const auto ja = nlohmann::json::parse(fa), jb = nlohmann::json::parse(fb);
+  EXPECT_EQ(ja["status"], "converged");
+  EXPECT_EQ(ja["total_time"].get<double>(), jb["total_time"].get<double>());
+}
+
 TEST(Cli, GenerateThenSolve) {
   const auto f = Tmp("generated.json");
   CliRun g = Exec("generate --segments 20 --seed 7 --output " + f.string());
