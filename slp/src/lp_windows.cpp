@@ -97,14 +97,14 @@ bool LinearizedLp::WindowBasis(const EvaluatedPoint& p, std::span<const double> 
   // crash guess ends at a vertex whose later warm starts are cheap, and the
   // windows should pick the same kind; after a relinearization the last
   // optimal basis is nearly right, as it is for the full LP's warm start.
-  std::vector<BasisStatus> crash_cols, crash_rows;
-  bool crash = false;
+  std::vector<BasisStatus> start_cols, start_rows;
+  bool have_start = false;  // a start basis for the windows
   if (start == WindowStart::kCrash) {
-    crash = CrashStatuses(p, crash_cols, crash_rows);
+    have_start = CrashStatuses(p, start_cols, start_rows);
   } else if (start == WindowStart::kCurrentBasis) {
-    crash_cols.resize(static_cast<std::size_t>(num_cols_));
-    crash_rows.resize(static_cast<std::size_t>(m));
-    crash = backend_.GetBasisStatus(crash_cols, crash_rows);
+    start_cols.resize(static_cast<std::size_t>(num_cols_));
+    start_rows.resize(static_cast<std::size_t>(m));
+    have_start = backend_.GetBasisStatus(start_cols, start_rows);
   }
   std::vector<int> local_col(static_cast<std::size_t>(n), -1), local_row(static_cast<std::size_t>(m), -1);
   std::vector<int> window_cols, window_rows;
@@ -173,18 +173,18 @@ bool LinearizedLp::WindowBasis(const EvaluatedPoint& p, std::span<const double> 
     }
 
     LpSolveOptions cold;
-    cold.warm_start = crash;
+    cold.warm_start = have_start;
     cold.algorithm = LpAlgorithm::kDual;
     wcol.resize(static_cast<std::size_t>(nx + ne));
     wrow.resize(static_cast<std::size_t>(nr));
     bool loaded = side->Load(lp);
-    if (loaded && crash) {
-      for (int q = 0; q < nx; ++q) wcol[q] = crash_cols[window_cols[q]];
+    if (loaded && have_start) {
+      for (int q = 0; q < nx; ++q) wcol[q] = start_cols[window_cols[q]];
       int ec = nx;
       for (int r = 0; r < nr; ++r) {
         const int i = window_rows[r];
-        wrow[r] = crash_rows[i];
-        for (int q = elastic_start[i]; q < elastic_start[i + 1]; ++q) wcol[ec++] = crash_cols[n + q];
+        wrow[r] = start_rows[i];
+        for (int q = elastic_start[i]; q < elastic_start[i + 1]; ++q) wcol[ec++] = start_cols[n + q];
       }
       (void)side->SetStartingBasis(wcol, wrow);
     }
