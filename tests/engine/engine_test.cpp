@@ -252,6 +252,24 @@ class ChainProblem : public Problem {
   int n_;
 };
 
+// The chain's LP at `at` (elastic, the model's box, weight 1, penalty 10),
+// loaded on `backend`.
+std::unique_ptr<internal::LinearizedLp> PreparedChainLp(const internal::NlpModel& model,
+                                                        LpBackend& backend,
+                                                        const internal::EvaluatedPoint& at) {
+  auto lp = std::make_unique<internal::LinearizedLp>(model, backend, /*elastic=*/true);
+  EXPECT_TRUE(lp->Load(at));
+  EXPECT_TRUE(lp->SetBox(model.x_lower(), model.x_upper()));
+  EXPECT_TRUE(lp->SetObjective(at.gradient, 1.0, 10.0));
+  return lp;
+}
+
+double Sum(std::span<const double> v) {
+  double s = 0.0;
+  for (double e : v) s += e;
+  return s;
+}
+
 // TrustRegionOptions::first_lp_windows: the bases of window LPs (the
 // columns in breadth-first order, here the chain's own) joined into one
 // are (nearly) the full LP's optimal basis, so the full LP then needs few
@@ -266,28 +284,16 @@ TEST(LinearizedLp, WindowBasisLeavesTheFullLpFewPivots) {
   ASSERT_TRUE(model.EvaluateValues(x));
   ASSERT_TRUE(model.EvaluateDerivatives(x));
   ASSERT_TRUE(model.IsFeasible(x));
-  const auto prepared = [&](LpBackend& backend) {
-    auto lp = std::make_unique<internal::LinearizedLp>(model, backend, /*elastic=*/true);
-    EXPECT_TRUE(lp->Load(x));
-    EXPECT_TRUE(lp->SetBox(model.x_lower(), model.x_upper()));
-    EXPECT_TRUE(lp->SetObjective(x.gradient, 1.0, 10.0));
-    return lp;
-  };
-  const auto sum = [](std::span<const double> v) {
-    double s = 0.0;
-    for (double e : v) s += e;
-    return s;
-  };
   LpSolveOptions cold;
   cold.warm_start = false;
   auto slack_backend = MakeClpBackend();
-  auto slack = prepared(*slack_backend);
+  auto slack = PreparedChainLp(model, *slack_backend, x);
   ASSERT_EQ(slack->Solve(cold), LpStatus::kOptimal);
   const int slack_pivots = slack->last_iterations();
   ASSERT_GT(slack_pivots, kN / 4);
 
   auto backend = MakeClpBackend();
-  auto lp = prepared(*backend);
+  auto lp = PreparedChainLp(model, *backend, x);
   // One window is no windows: the backend is left as it was.
   EXPECT_FALSE(lp->WindowBasis(x, x.gradient, 1.0, 10.0, kN, 20, internal::WindowStart::kSlack));
   EXPECT_EQ(lp->total_iterations(), 0);
@@ -299,11 +305,11 @@ TEST(LinearizedLp, WindowBasisLeavesTheFullLpFewPivots) {
   ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal);
   EXPECT_LT(lp->last_iterations(), slack_pivots / 10)
       << "from the windows' basis " << lp->last_iterations() << " pivots, from slacks " << slack_pivots;
-  EXPECT_NEAR(sum(lp->x()), sum(slack->x()), 1e-9 * kN);
+  EXPECT_NEAR(Sum(lp->x()), Sum(slack->x()), 1e-9 * kN);
   EXPECT_NEAR(lp->ElasticSum(), 0.0, 1e-12);
 }
 
-// TrustRegionOptions::relinearized_window_pivot_fraction: after a step
+// TrustRegionOptions::relinearized_window_pivots: after a step
 // the windows start from the last LP's basis restricted to them, so they
 // pivot far less than from their slack bases, and the full LP at the new
 // point then needs few pivots and ends at its own optimum (that of a cold
@@ -320,23 +326,11 @@ TEST(LinearizedLp, WindowsFromTheCurrentBasisStartWhereTheLastLpEnded) {
     EXPECT_TRUE(model.EvaluateDerivatives(q));
     return q;
   };
-  const auto prepared = [&](LpBackend& backend, const internal::EvaluatedPoint& at) {
-    auto lp = std::make_unique<internal::LinearizedLp>(model, backend, /*elastic=*/true);
-    EXPECT_TRUE(lp->Load(at));
-    EXPECT_TRUE(lp->SetBox(model.x_lower(), model.x_upper()));
-    EXPECT_TRUE(lp->SetObjective(at.gradient, 1.0, 10.0));
-    return lp;
-  };
-  const auto sum = [](std::span<const double> v) {
-    double s = 0.0;
-    for (double e : v) s += e;
-    return s;
-  };
   LpSolveOptions cold;
   cold.warm_start = false;
   const internal::EvaluatedPoint x = evaluated(std::vector<double>(kN, 0.1));
   auto backend = MakeClpBackend();
-  auto lp = prepared(*backend, x);
+  auto lp = PreparedChainLp(model, *backend, x);
   ASSERT_EQ(lp->Solve(cold), LpStatus::kOptimal);
   // Half way to the LP's point: a new linearization, near the old one.
   std::vector<double> half = lp->Point();
@@ -346,10 +340,10 @@ TEST(LinearizedLp, WindowsFromTheCurrentBasisStartWhereTheLastLpEnded) {
   ASSERT_TRUE(lp->SetObjective(y.gradient, 1.0, 10.0));
 
   auto reference_backend = MakeClpBackend();
-  auto reference = prepared(*reference_backend, y);
+  auto reference = PreparedChainLp(model, *reference_backend, y);
   ASSERT_EQ(reference->Solve(cold), LpStatus::kOptimal);
   auto slack_backend = MakeClpBackend();
-  auto slack = prepared(*slack_backend, y);
+  auto slack = PreparedChainLp(model, *slack_backend, y);
   internal::WindowBasisStats from_slack, from_basis;
   ASSERT_TRUE(slack->WindowBasis(y, y.gradient, 1.0, 10.0, 200, 20, internal::WindowStart::kSlack,
                                  &from_slack));
@@ -360,7 +354,7 @@ TEST(LinearizedLp, WindowsFromTheCurrentBasisStartWhereTheLastLpEnded) {
       << "from the last basis " << from_basis.pivots << ", from slacks " << from_slack.pivots;
   ASSERT_EQ(lp->Solve({}), LpStatus::kOptimal);
   EXPECT_LT(lp->last_iterations(), kN / 10);
-  EXPECT_NEAR(sum(lp->x()), sum(reference->x()), 1e-9 * kN);
+  EXPECT_NEAR(Sum(lp->x()), Sum(reference->x()), 1e-9 * kN);
   EXPECT_NEAR(lp->ElasticSum(), 0.0, 1e-12);
 }
 

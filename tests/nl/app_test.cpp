@@ -307,6 +307,9 @@ TEST(App, WindowsSwitchKeepsTheOptimum) {
   EXPECT_NE(bad.err.find("first_lp_windows"), std::string::npos) << bad.err;
 }
 
+// tr_relin_windows=1 with tr_windows=1: window LPs also after a step
+// (while the last LP at a new point took a pivot or more) end at the same
+// optimum; a negative count is refused.
 TEST(App, RelinearizedWindowsSwitchKeepsTheOptimum) {
   const std::string out = ScratchDir("cli") + "/hs022_relin_windows.json";
   RunResult r = RunSlp({NlDir() + "/hs022.nl", "-q", "-o", out, "tr_windows=1", "tr_relin_windows=1"});

@@ -139,15 +139,16 @@ TEST(Cli, NoBranchJumpsKeepsTheSlowBranch) {
   EXPECT_GT(jb["segment_times"][1].get<double>(), 0.5);
 }
 
-// --no-first-lp-windows is accepted; below two windows (about 4000
-// segments) the windows do not run, so the schedule is the default's.
-TEST(Cli, NoFirstLpWindowsFlag) {
-  const auto f = Tmp("generated-windows.json");
-  ASSERT_EQ(Exec("generate --segments 20 --seed 3 --output " + f.string()).code, 0);
-  const auto on = Tmp("windows-on.json"), off = Tmp("windows-off.json");
+// Solves a generated 20-segment path with and without `flag`: the flag is
+// accepted, and on a path this short (no windows below about 4000
+// segments) the schedule is the default's.
+void ExpectFlagKeepsShortPathSchedule(const std::string& flag, int seed, const std::string& tag) {
+  const auto f = Tmp("generated-" + tag + ".json");
+  ASSERT_EQ(Exec("generate --segments 20 --seed " + std::to_string(seed) + " --output " + f.string()).code, 0);
+  const auto on = Tmp(tag + "-on.json"), off = Tmp(tag + "-off.json");
   CliRun a = Exec("solve " + f.string() + " --quiet --output " + on.string());
   ASSERT_EQ(a.code, 0) << a.out;
-  CliRun b = Exec("solve " + f.string() + " --quiet --no-first-lp-windows --output " + off.string());
+  CliRun b = Exec("solve " + f.string() + " --quiet " + flag + " --output " + off.string());
   ASSERT_EQ(b.code, 0) << b.out;
   std::ifstream fa(on), fb(off);
   const auto ja = nlohmann::json::parse(fa), jb = nlohmann::json::parse(fb);
@@ -155,19 +156,10 @@ TEST(Cli, NoFirstLpWindowsFlag) {
   EXPECT_EQ(ja["total_time"].get<double>(), jb["total_time"].get<double>());
 }
 
-// Short paths have no windows, so the flag leaves their schedule alone.
+TEST(Cli, NoFirstLpWindowsFlag) { ExpectFlagKeepsShortPathSchedule("--no-first-lp-windows", 3, "windows"); }
+
 TEST(Cli, NoRelinearizedLpWindowsFlag) {
-  const auto f = Tmp("generated-relin-windows.json");
-  ASSERT_EQ(Exec("generate --segments 20 --seed 4 --output " + f.string()).code, 0);
-  const auto on = Tmp("relin-windows-on.json"), off = Tmp("relin-windows-off.json");
-  CliRun a = Exec("solve " + f.string() + " --quiet --output " + on.string());
-  ASSERT_EQ(a.code, 0) << a.out;
-  CliRun b = Exec("solve " + f.string() + " --quiet --no-relinearized-lp-windows --output " + off.string());
-  ASSERT_EQ(b.code, 0) << b.out;
-  std::ifstream fa(on), fb(off);
-  const auto ja = nlohmann::json::parse(fa), jb = nlohmann::json::parse(fb);
-  EXPECT_EQ(ja["status"], "converged");
-  EXPECT_EQ(ja["total_time"].get<double>(), jb["total_time"].get<double>());
+  ExpectFlagKeepsShortPathSchedule("--no-relinearized-lp-windows", 4, "relin-windows");
 }
 
 TEST(Cli, GenerateThenSolve) {
