@@ -16,7 +16,9 @@ endfunction()
 slp_add_test_dir(lp slp::solvers)
 slp_add_test_dir(engine slp::slp Eigen3::Eigen)
 if(TARGET engine_tests)
-  target_include_directories(engine_tests PRIVATE ${PROJECT_SOURCE_DIR}/slp/src)
+  # The internal headers; sparse_kkt.h includes SPQR's.
+  target_include_directories(engine_tests PRIVATE ${PROJECT_SOURCE_DIR}/slp/src
+    ${SLP_SUITESPARSE_INCLUDE_DIR})
 endif()
 slp_add_test_dir(path slp::path)
 slp_add_test_dir(nl slp_nl slp::slp nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -11,9 +11,11 @@
 //     rank-deficient system
 //         [ H_FF   -J_AF^T ] [ d_F   ]   [ -grad f_F   ]
 //         [ J_AF    0      ] [ y_new ] = [ -(g_A - t_A)]
-//     by SPQR's least-squares basic solution, after equilibrating rows (inf
-//     norm) and columns (2-norm). H is the Hessian of the Lagrangian at the
-//     current (x, y), by forward differences of the gradient and Jacobian.
+//     by SolveSquareQr (sparse_kkt.h): SPQR's least-squares solution of the
+//     equilibrated system; a long chain's is damped by 1e-9, so that it is
+//     the minimum-norm solution whatever the column order. H is the Hessian of
+//     the Lagrangian at the current (x, y), by forward differences of the
+//     gradient and Jacobian.
 //  3. The Hessian: columns are grouped so that no active nonlinear row (and,
 //     if the objective is nonlinear, no pair at all) contains two columns of
 //     a group; one derivative evaluation per group then gives every entry

@@ -39,8 +39,65 @@ void ToCompressedColumns(long long dim, const std::vector<SparseEntry>& ent,
   }
 }
 
-bool SolveSquareQr(long long dim, std::vector<SparseEntry> ent,
-                   const std::vector<double>& rhs, std::vector<double>& solution) {
+namespace {
+
+// A breadth-first level wider than this: not a chain; COLAMD's ordering.
+constexpr std::size_t kBandOrderMaxLevel = 64;
+// The damped solve: delta on every equilibrated column (each of 2-norm 1),
+// and SPQR's drop tolerance below it, so that SPQR keeps every column and
+// the damping, not its rank detection, settles the dependent directions.
+// Its bias on a direction of singular value s is delta^2 / s^2: 1e-18 / s^2,
+// below the polish's 1e-12 residual target for every s above 1e-3.
+constexpr double kDamping = 1e-9;
+constexpr double kDampedDropTol = 1e-11;
+
+// Columns in breadth-first order over "shares a row" (each component from
+// its lowest column); false if dim < min_dim or some level is wide.
+bool BandOrder(long long dim, long long min_dim, const std::vector<SuiteSparse_long>& colp,
+               const std::vector<SuiteSparse_long>& rowi, std::vector<SuiteSparse_long>& perm) {
+  if (dim < min_dim) return false;
+  std::vector<SuiteSparse_long> rp(dim + 1, 0), rc(rowi.size());
+  for (const SuiteSparse_long r : rowi) ++rp[r + 1];
+  for (long long r = 0; r < dim; ++r) rp[r + 1] += rp[r];
+  {
+    std::vector<SuiteSparse_long> fill(rp.begin(), rp.end() - 1);
+    for (long long c = 0; c < dim; ++c)
+      for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) rc[fill[rowi[e]]++] = c;
+  }
+  std::vector<char> seen_col(dim, 0), seen_row(dim, 0);
+  perm.clear();
+  perm.reserve(dim);
+  for (long long root = 0; root < dim; ++root) {
+    if (seen_col[root]) continue;
+    seen_col[root] = 1;
+    perm.push_back(root);
+    // Level by level: [level_begin, level_end) is the current level.
+    for (std::size_t level_begin = perm.size() - 1; level_begin < perm.size();) {
+      const std::size_t level_end = perm.size();
+      if (level_end - level_begin > kBandOrderMaxLevel) return false;
+      for (std::size_t h = level_begin; h < level_end; ++h) {
+        const SuiteSparse_long c = perm[h];
+        for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) {
+          const SuiteSparse_long r = rowi[e];
+          if (seen_row[r]) continue;
+          seen_row[r] = 1;
+          for (SuiteSparse_long q = rp[r]; q < rp[r + 1]; ++q)
+            if (!seen_col[rc[q]]) {
+              seen_col[rc[q]] = 1;
+              perm.push_back(rc[q]);
+            }
+        }
+      }
+      level_begin = level_end;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool SolveSquareQr(long long dim, std::vector<SparseEntry> ent, const std::vector<double>& rhs,
+                   std::vector<double>& solution, const SquareQrOptions& options) {
   if (dim <= 0 || static_cast<long long>(rhs.size()) != dim) return false;
   std::vector<SuiteSparse_long> colp, rowi;
   std::vector<double> val;
@@ -61,32 +118,60 @@ bool SolveSquareQr(long long dim, std::vector<SparseEntry> ent,
     for (SuiteSparse_long e = colp[c]; e < colp[c + 1]; ++e) val[e] *= cs[c];
   }
 
+  // A chain (every breadth-first level narrow) is banded in breadth-first
+  // column order, which SPQR then takes as it is, and its solve is damped,
+  // [K; delta I] u = [b; 0]: K is rank deficient (the path polish's systems
+  // by 10-300 at 1e5 segments), and its basic solution depends on the
+  // column order while the damped one does not. Other systems keep SPQR's
+  // fill-reducing order and its basic solution (damping them lost the
+  // polish of two small validation paths, tests/reliability).
+  std::vector<SuiteSparse_long> perm;
+  const bool band = BandOrder(dim, options.band_min_dim, colp, rowi, perm);
+  const long long rows = band ? 2 * dim : dim;
   CholmodCommon cc;
   cholmod_sparse* k = cholmod_l_allocate_sparse(
-      static_cast<std::size_t>(dim), static_cast<std::size_t>(dim), val.size(),
+      static_cast<std::size_t>(rows), static_cast<std::size_t>(dim),
+      val.size() + (band ? static_cast<std::size_t>(dim) : 0),
       /*sorted=*/1, /*packed=*/1, /*stype=*/0, CHOLMOD_REAL, cc.get());
-  cholmod_dense* b = cholmod_l_allocate_dense(static_cast<std::size_t>(dim), 1,
-                                              static_cast<std::size_t>(dim), CHOLMOD_REAL,
+  cholmod_dense* b = cholmod_l_allocate_dense(static_cast<std::size_t>(rows), 1,
+                                              static_cast<std::size_t>(rows), CHOLMOD_REAL,
                                               cc.get());
   bool ok = k != nullptr && b != nullptr;
   if (ok) {
-    std::copy(colp.begin(), colp.end(), static_cast<SuiteSparse_long*>(k->p));
-    std::copy(rowi.begin(), rowi.end(), static_cast<SuiteSparse_long*>(k->i));
-    std::copy(val.begin(), val.end(), static_cast<double*>(k->x));
+    auto* kp = static_cast<SuiteSparse_long*>(k->p);
+    auto* ki = static_cast<SuiteSparse_long*>(k->i);
+    auto* kx = static_cast<double*>(k->x);
+    SuiteSparse_long out = 0;
+    kp[0] = 0;
+    for (long long c = 0; c < dim; ++c) {
+      const SuiteSparse_long from = band ? perm[c] : c;
+      for (SuiteSparse_long e = colp[from]; e < colp[from + 1]; ++e, ++out) {
+        ki[out] = rowi[e];
+        kx[out] = val[e];
+      }
+      if (band) {
+        ki[out] = dim + c;  // below every row of K: the column stays sorted
+        kx[out++] = kDamping;
+      }
+      kp[c + 1] = out;
+    }
     std::vector<SuiteSparse_long>().swap(colp);
     std::vector<SuiteSparse_long>().swap(rowi);
     std::vector<double>().swap(val);
     double* bx = static_cast<double*>(b->x);
     for (long long r = 0; r < dim; ++r) bx[r] = rhs[r] * rs[r];
+    for (long long r = dim; r < rows; ++r) bx[r] = 0.0;
     cholmod_dense* u =
-        SuiteSparseQR<double>(SPQR_ORDERING_DEFAULT, SPQR_DEFAULT_TOL, k, b, cc.get());
+        band ? SuiteSparseQR<double>(SPQR_ORDERING_FIXED, kDampedDropTol, k, b, cc.get())
+             : SuiteSparseQR<double>(SPQR_ORDERING_DEFAULT, SPQR_DEFAULT_TOL, k, b, cc.get());
     ok = u != nullptr && u->nrow == static_cast<std::size_t>(dim);
     if (ok) {
       const double* ux = static_cast<const double*>(u->x);
       solution.assign(dim, 0.0);
       for (long long c = 0; c < dim && ok; ++c) {
-        solution[c] = ux[c] * cs[c];
-        if (!std::isfinite(solution[c])) ok = false;
+        const long long col = band ? perm[c] : c;
+        solution[col] = ux[c] * cs[col];
+        if (!std::isfinite(solution[col])) ok = false;
       }
     }
     cholmod_l_free_dense(&u, cc.get());

@@ -1,7 +1,7 @@
 // sparse_kkt.h (internal) — sparse building blocks shared by the KKT polish
 // (polish.cpp) and the trust region's second-order step (eqp_step.cpp):
-// coordinate -> compressed columns, a scoped cholmod_common, an equilibrated
-// SPQR solve of a square (possibly rank-deficient) system, a CHOLMOD
+// coordinate -> compressed columns, a scoped cholmod_common, an equilibrated,
+// damped SPQR solve of a square (possibly rank-deficient) system, a CHOLMOD
 // Cholesky that reports "not positive definite", and the coloured
 // finite-difference Hessian of a Lagrangian.
 #pragma once
@@ -43,14 +43,34 @@ void ToCompressedColumns(long long dim, const std::vector<SparseEntry>& ent,
                          std::vector<SuiteSparse_long>& colp,
                          std::vector<SuiteSparse_long>& rowi, std::vector<double>& val);
 
-/// Least-squares basic solution (SPQR) of the square system given by `ent`
-/// (dim x dim) and rhs, after equilibrating rows (inf norm) and columns
-/// (2-norm). False on failure or a non-finite solution. Takes `ent` (move
-/// it in) and frees it, and its own compressed copy, before SPQR factorizes:
-/// held through the factorization they were 40 bytes per entry of the
-/// polish's peak (37 MB at 3e4 path segments).
+/// How SolveSquareQr orders and solves.
+struct SquareQrOptions {
+  /// Systems of at least this many unknowns whose column graph is a chain
+  /// (every breadth-first level at most 64 columns wide, as on a path) are
+  /// solved in breadth-first (band) column order, which SPQR then takes as
+  /// it is, and damped (see SolveSquareQr); smaller or other systems get
+  /// SPQR's fill-reducing order (COLAMD) and its basic solution. On the
+  /// 1e5-segment seed-6 path COLAMD's ordering alone was 9.7 % of the whole
+  /// solve, the band order's 1.0 %.
+  long long band_min_dim = 20000;
+};
+
+/// Least-squares solution (SPQR) of the square system given by `ent` (dim
+/// x dim) and rhs, after equilibrating rows (inf norm) and columns
+/// (2-norm). A band-ordered system (see SquareQrOptions) is damped: u
+/// minimizes |K u - b|^2 + delta^2 |u|^2, delta = 1e-9, by the QR of [K;
+/// delta I]. On a rank-deficient K (the polish's KKT systems are, by 10-300
+/// at 1e5 path segments) that is the minimum-norm solution to within
+/// rounding whatever the column order, where SPQR's basic solution depends
+/// on the order; the damping's bias is delta^2 / s^2 on a direction of
+/// singular value s. Other systems get SPQR's basic solution. False on
+/// failure or a non-finite solution. Takes `ent` (move it in) and frees it,
+/// and its own compressed copy, before SPQR factorizes: held through the
+/// factorization they were 40 bytes per entry of the polish's peak (37 MB
+/// at 3e4 path segments).
 [[nodiscard]] bool SolveSquareQr(long long dim, std::vector<SparseEntry> ent,
-                                 const std::vector<double>& rhs, std::vector<double>& solution);
+                                 const std::vector<double>& rhs, std::vector<double>& solution,
+                                 const SquareQrOptions& options = {});
 
 /// Column -> pattern entries of a model's Jacobian.
 struct ColumnEntries {
