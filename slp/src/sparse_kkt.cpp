@@ -121,7 +121,7 @@ bool SolveSquareQr(long long dim, std::vector<SparseEntry> ent, const std::vecto
   // A chain (every breadth-first level narrow) is banded in breadth-first
   // column order, which SPQR then takes as it is, and its solve is damped,
   // [K; delta I] u = [b; 0]: K is rank deficient (the path polish's systems
-  // by 10-300 at 1e5 segments), and its basic solution depends on the
+  // by 4-305 at 1e5 segments), and its basic solution depends on the
   // column order while the damped one does not. Other systems keep SPQR's
   // fill-reducing order and its basic solution (damping them lost the
   // polish of two small validation paths, tests/reliability).

@@ -59,7 +59,7 @@ struct SquareQrOptions {
 /// x dim) and rhs, after equilibrating rows (inf norm) and columns
 /// (2-norm). A band-ordered system (see SquareQrOptions) is damped: u
 /// minimizes |K u - b|^2 + delta^2 |u|^2, delta = 1e-9, by the QR of [K;
-/// delta I]. On a rank-deficient K (the polish's KKT systems are, by 10-300
+/// delta I]. On a rank-deficient K (the polish's KKT systems are, by 4-305
 /// at 1e5 path segments) that is the minimum-norm solution to within
 /// rounding whatever the column order, where SPQR's basic solution depends
 /// on the order; the damping's bias is delta^2 / s^2 on a direction of
