@@ -1,7 +1,8 @@
 // sparse_kkt.h (internal) — sparse building blocks shared by the KKT polish
 // (polish.cpp) and the trust region's second-order step (eqp_step.cpp):
-// coordinate -> compressed columns, a scoped cholmod_common, an equilibrated,
-// damped SPQR solve of a square (possibly rank-deficient) system, a CHOLMOD
+// coordinate -> compressed columns, a scoped cholmod_common, an equilibrated
+// SPQR solve of a square (possibly rank-deficient) system (band-ordered and
+// damped for long chains), a CHOLMOD
 // Cholesky that reports "not positive definite", and the coloured
 // finite-difference Hessian of a Lagrangian.
 #pragma once

@@ -30,8 +30,8 @@ struct System {
 
 // A diagonally dominant tridiagonal system (a chain, as a path's KKT
 // system is) of dim unknowns; with `duplicates`, every 10th column from
-// column 5 on is made a copy of its left neighbour, so the system has that
-// many dependent columns (and as many dependent rows' worth of rank loss).
+// column 5 on is made a copy of its left neighbour: the rank falls by one
+// per copy.
 System Chain(long long dim, bool duplicates, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> off(-1.0, 1.0);
@@ -122,14 +122,10 @@ TEST(SolveSquareQr, BandOrderGivesARankDeficientSystemItsMinimumNormSolution) {
 
 TEST(SolveSquareQr, BandOrderSolutionDoesNotDependOnTheOrderOfTheUnknowns) {
   const System s = Chain(400, /*duplicates=*/true, 3);
-  std::vector<double> rhs(static_cast<std::size_t>(s.dim));
-  for (std::size_t i = 0; i < rhs.size(); ++i) rhs[i] = 1.0 + 0.01 * static_cast<double>(i % 7);
-  // Make the right-hand side consistent: b = K x for some x.
-  {
-    Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(rhs.data(), s.dim);
-    const Eigen::VectorXd b = s.dense * x;
-    rhs.assign(b.data(), b.data() + b.size());
-  }
+  Eigen::VectorXd x(s.dim);
+  for (long long i = 0; i < s.dim; ++i) x(i) = 1.0 + 0.01 * static_cast<double>(i % 7);
+  const Eigen::VectorXd b = s.dense * x;  // consistent
+  const std::vector<double> rhs(b.data(), b.data() + b.size());
   std::vector<long long> perm(static_cast<std::size_t>(s.dim));
   std::iota(perm.begin(), perm.end(), 0LL);
   std::shuffle(perm.begin(), perm.end(), std::mt19937(4));
