@@ -95,6 +95,7 @@ Measurement SolveInProcess(const slp::path::PathSpec& spec, SolverKind kind,
   m.lp_solves = outcome.result.lp_solves;
   m.lp_seconds = outcome.result.lp_seconds;
   m.evaluation_seconds = outcome.result.evaluation_seconds;
+  m.kkt_seconds = outcome.result.kkt_seconds;
   return m;
 }
 
@@ -116,7 +117,7 @@ struct Wire {
   char status[64];
   double et, relative_violation;
   int iterations, lp_solves;
-  double seconds, lp_seconds, evaluation_seconds;
+  double seconds, lp_seconds, evaluation_seconds, kkt_seconds;
   long peak_kb;
 };
 
@@ -174,6 +175,7 @@ Measurement MeasureForked(const Instance& instance, SolverKind kind,
       w.seconds = m.seconds;
       w.lp_seconds = m.lp_seconds;
       w.evaluation_seconds = m.evaluation_seconds;
+      w.kkt_seconds = m.kkt_seconds;
     } catch (const std::exception& e) {
       w.ok = 0;
       std::snprintf(w.status, sizeof w.status, "exception: %s", e.what());
@@ -206,6 +208,7 @@ Measurement MeasureForked(const Instance& instance, SolverKind kind,
   m.seconds = w.seconds;
   m.lp_seconds = w.lp_seconds;
   m.evaluation_seconds = w.evaluation_seconds;
+  m.kkt_seconds = w.kkt_seconds;
   m.peak_kb = w.peak_kb;
   return m;
 }
@@ -240,7 +243,7 @@ std::vector<BenchRow> RunBenchmark(const BenchConfig& config, std::ostream* prog
       BenchRow row;
       row.instance = instance;
       row.solver = kind;
-      std::vector<double> lp_share, eval_share;
+      std::vector<double> lp_share, eval_share, kkt_share;
       for (int r = 0; r < repeat; ++r) {
         Measurement m = Measure(instance, kind, config.settings, config.isolation);
         if (progress != nullptr) {
@@ -254,6 +257,7 @@ std::vector<BenchRow> RunBenchmark(const BenchConfig& config, std::ostream* prog
         row.seconds.push_back(m.seconds);
         if (m.lp_seconds >= 0) lp_share.push_back(m.lp_seconds);
         if (m.evaluation_seconds >= 0) eval_share.push_back(m.evaluation_seconds);
+        if (m.kkt_seconds >= 0) kkt_share.push_back(m.kkt_seconds);
         const long peak = std::max(row.median.peak_kb, m.peak_kb);
         if (r == 0) row.median = m;
         row.median.peak_kb = peak;
@@ -262,6 +266,7 @@ std::vector<BenchRow> RunBenchmark(const BenchConfig& config, std::ostream* prog
       row.median.seconds = Median(row.seconds);
       if (!lp_share.empty()) row.median.lp_seconds = Median(lp_share);
       if (!eval_share.empty()) row.median.evaluation_seconds = Median(eval_share);
+      if (!kkt_share.empty()) row.median.kkt_seconds = Median(kkt_share);
       rows.push_back(std::move(row));
     }
     // Gaps to the best ET of a (relatively) feasible point in the group and
@@ -285,7 +290,8 @@ std::vector<BenchRow> RunBenchmark(const BenchConfig& config, std::ostream* prog
 void PrintTable(const std::vector<BenchRow>& rows, std::ostream& out, bool markdown) {
   const std::vector<std::string> head = {"M",    "seed",   "solver", "status", "ET [s]",
                                          "gap",  "rel.viol", "iters", "LPs",   "wall [s]",
-                                         "LP %", "eval %", "rest %", "peak MB", "Ipopt/ours"};
+                                         "LP %", "eval %", "KKT %", "rest %", "peak MB",
+                                         "Ipopt/ours"};
   std::vector<std::vector<std::string>> cells;
   const auto fixed = [](double v, int digits) {
     std::ostringstream s;
@@ -311,19 +317,22 @@ void PrintTable(const std::vector<BenchRow>& rows, std::ostream& out, bool markd
     c.push_back(std::to_string(m.iterations));
     c.push_back(m.lp_solves >= 0 ? std::to_string(m.lp_solves) : "-");
     c.push_back(m.seconds < 0.1 ? fixed(m.seconds, 5) : fixed(m.seconds, 3));
-    if (m.seconds > 0 && m.lp_seconds >= 0) {
-      const double lp = 100.0 * m.lp_seconds / m.seconds;
-      const double ev = 100.0 * m.evaluation_seconds / m.seconds;
-      c.push_back(fixed(lp, 0));
-      c.push_back(fixed(ev, 0));
-      c.push_back(fixed(std::max(0.0, 100.0 - lp - ev), 0));
-    } else if (m.seconds > 0 && m.evaluation_seconds >= 0) {
-      const double ev = 100.0 * m.evaluation_seconds / m.seconds;
-      c.push_back("-");
-      c.push_back(fixed(ev, 0));
-      c.push_back(fixed(std::max(0.0, 100.0 - ev), 0));
+    // Shares of the wall time; a part not measured (-1: Ipopt has no LP
+    // and no separate KKT work) is "-" and counts in the rest.
+    if (m.seconds > 0 && m.evaluation_seconds >= 0) {
+      double rest = 100.0;
+      for (const double part : {m.lp_seconds, m.evaluation_seconds, m.kkt_seconds}) {
+        if (part < 0) {
+          c.push_back("-");
+          continue;
+        }
+        const double share = 100.0 * part / m.seconds;
+        c.push_back(fixed(share, 0));
+        rest -= share;
+      }
+      c.push_back(fixed(std::max(0.0, rest), 0));
     } else {
-      c.insert(c.end(), {"-", "-", "-"});
+      c.insert(c.end(), {"-", "-", "-", "-"});
     }
     c.push_back(m.peak_kb >= 0 ? fixed(m.peak_kb / 1024.0, 1) : "-");
     c.push_back(r.ratio_to_ipopt > 0 ? fixed(r.ratio_to_ipopt, 2) : "-");

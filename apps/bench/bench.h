@@ -43,6 +43,7 @@ struct Measurement {
   double seconds = 0.0;         ///< Wall: build problem + solve.
   double lp_seconds = -1.0;     ///< -1: unknown.
   double evaluation_seconds = -1.0;
+  double kkt_seconds = -1.0;    ///< SolveResult::kkt_seconds; -1: not ours.
   long peak_kb = -1;            ///< VmHWM of the solving process, -1 unknown.
 };
 

@@ -152,6 +152,10 @@ nlohmann::json ResultJson(const PlanOutcome& o, const PlanSettings& s) {
   j["max_violation"] = Number(r.max_violation);
   j["max_relative_violation"] = Number(o.relative_violation);
   j["solve_seconds"] = Number(r.solve_seconds);
+  // Of which (disjoint): the LP backend, problem evaluations, KKT work.
+  j["lp_seconds"] = Number(r.lp_seconds);
+  j["evaluation_seconds"] = Number(r.evaluation_seconds);
+  j["kkt_seconds"] = Number(r.kkt_seconds);
   j["kkt"] = {{"stationarity", Number(r.kkt.stationarity)},
               {"complementarity", Number(r.kkt.complementarity)},
               {"feasibility", Number(r.kkt.feasibility)},

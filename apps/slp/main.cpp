@@ -317,6 +317,10 @@ nlohmann::json ResultJson(const Model& model, const slp::SolveResult& r) {
   j["lp_solves"] = r.lp_solves;
   j["lp_iterations"] = r.lp_iterations;
   j["solve_seconds"] = Number(r.solve_seconds);
+  // Of which (disjoint): the LP backend, problem evaluations, KKT work.
+  j["lp_seconds"] = Number(r.lp_seconds);
+  j["evaluation_seconds"] = Number(r.evaluation_seconds);
+  j["kkt_seconds"] = Number(r.kkt_seconds);
   j["kkt"] = {{"stationarity", Number(r.kkt.stationarity)},
               {"complementarity", Number(r.kkt.complementarity)},
               {"feasibility", Number(r.kkt.feasibility)},

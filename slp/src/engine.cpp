@@ -579,6 +579,7 @@ void Finish(SolveContext& ctx, EvaluatedPoint& x, const Outcome& outcome) {
   // Success is only ever reported for a point checked feasible.
   if (r.status == SolveStatus::kConverged && !r.feasible) r.status = SolveStatus::kStalled;
   r.evaluation_seconds = model.evaluation_seconds();
+  r.kkt_seconds += model.kkt_seconds();  // after the local solves' own (SolveAround)
   r.solve_seconds = ctx.Elapsed();
 }
 
@@ -611,6 +612,7 @@ LocalSolve SolveAround(SolveContext& ctx, EvaluatedPoint& p, const std::vector<i
   ctx.result.lp_solves += r.lp_solves;
   ctx.result.lp_iterations += r.lp_iterations;
   ctx.result.lp_seconds += r.lp_seconds;
+  ctx.result.kkt_seconds += r.kkt_seconds;
   if (!r.feasible || r.x.size() != static_cast<std::size_t>(local.num_variables())) return s;
   EvaluatedPoint q;
   q.x = local.Expand(r.x);

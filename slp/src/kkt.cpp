@@ -181,6 +181,7 @@ bool LeastSquaresMultipliers(const NlpModel& model, const EvaluatedPoint& p,
 KktEstimate ComputeKkt(const NlpModel& model, const EvaluatedPoint& p,
                        std::span<const double> lp_y, std::span<const double> lp_z,
                        double active_tolerance) {
+  const NlpModel::KktTimer timer(model);
   const int n = model.n(), m = model.m();
   KktEstimate out;
   out.y.assign(m, 0.0);

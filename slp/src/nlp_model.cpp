@@ -129,6 +129,19 @@ std::vector<double> NlpModel::StartPoint() const {
   return x;
 }
 
+NlpModel::KktTimer::KktTimer(const NlpModel& model)
+    : model_(model),
+      outermost_(model.kkt_depth_++ == 0),
+      eval_start_(model.eval_seconds_),
+      start_(std::chrono::steady_clock::now()) {}
+
+NlpModel::KktTimer::~KktTimer() {
+  --model_.kkt_depth_;
+  if (!outermost_) return;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  model_.kkt_seconds_ += std::max(0.0, wall - (model_.eval_seconds_ - eval_start_));
+}
+
 bool NlpModel::EvaluateValues(EvaluatedPoint& p) const {
   ScopedTimer timer(eval_seconds_);
   ++evaluations_;

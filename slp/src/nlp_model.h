@@ -7,6 +7,7 @@
 // It also owns the feasibility test every algorithm uses.
 #pragma once
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,27 @@ class NlpModel {
   [[nodiscard]] double evaluation_seconds() const { return eval_seconds_; }
   [[nodiscard]] long evaluations() const { return evaluations_; }
 
+  /// Seconds spent in KKT work on this model so far (ComputeKkt and
+  /// PolishKkt: least-squares multipliers, Newton polishes, their sparse
+  /// QR factorizations), without the problem evaluations they made, which
+  /// evaluation_seconds() has. So the two never count the same second.
+  [[nodiscard]] double kkt_seconds() const { return kkt_seconds_; }
+  /// Times one KKT computation into kkt_seconds() while it lives; nested
+  /// ones (a polish's own estimates) count once, in the outermost.
+  class KktTimer {
+   public:
+    explicit KktTimer(const NlpModel& model);
+    ~KktTimer();
+    KktTimer(const KktTimer&) = delete;
+    KktTimer& operator=(const KktTimer&) = delete;
+
+   private:
+    const NlpModel& model_;
+    bool outermost_;
+    double eval_start_;
+    std::chrono::steady_clock::time_point start_;
+  };
+
  private:
   std::string Validate();
   [[nodiscard]] double Tolerance(double bound) const;
@@ -98,6 +120,8 @@ class NlpModel {
   std::vector<int> row_entry_start_, row_entries_;
   mutable double eval_seconds_ = 0.0;
   mutable long evaluations_ = 0;
+  mutable double kkt_seconds_ = 0.0;
+  mutable int kkt_depth_ = 0;  // KktTimers alive
 };
 
 }  // namespace slp::internal

@@ -1015,6 +1015,7 @@ bool PolishImpl(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& cur
 bool PolishKkt(const NlpModel& model, EvaluatedPoint& x, const KktEstimate& current,
                const PolishOptions& options, KktEstimate* polished,
                std::vector<int>* frozen_columns) {
+  const NlpModel::KktTimer timer(model);
   try {
     EvaluatedPoint work = x;
     KktEstimate result;

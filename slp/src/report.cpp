@@ -41,7 +41,8 @@ std::string SolveResult::FullReport() const {
     s << "  local minima left: " << local_minima_left << "\n";
   s << "  time:             " << Format("%.6f", solve_seconds) << " s (LP "
     << Format("%.6f", lp_seconds) << " s, evaluation "
-    << Format("%.6f", evaluation_seconds) << " s)\n";
+    << Format("%.6f", evaluation_seconds) << " s, KKT " << Format("%.6f", kkt_seconds)
+    << " s)\n";
   if (kkt.computed()) {
     s << "  KKT (" << kkt.multiplier_source << "): stationarity "
       << Format("%.2e", kkt.stationarity) << ", complementarity "

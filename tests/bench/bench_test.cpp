@@ -159,14 +159,17 @@ TEST(Benchmark, TableHasEveryColumn) {
   row.median.seconds = 0.5;
   row.median.lp_seconds = 0.25;
   row.median.evaluation_seconds = 0.05;
+  row.median.kkt_seconds = 0.1;
   row.median.peak_kb = 2048;
   row.ratio_to_ipopt = 7.0;
   std::ostringstream md, text;
   pathbench::PrintTable({row}, md, true);
   pathbench::PrintTable({row}, text, false);
-  for (const char* s : {"| M", "ET [s]", "LP %", "eval %", "peak MB", "Ipopt/ours", "123.500000",
-                        "7.00", "2.0", "| 100 "})
+  for (const char* s : {"| M", "ET [s]", "LP %", "eval %", "KKT %", "rest %", "peak MB",
+                        "Ipopt/ours", "123.500000", "7.00", "2.0", "| 100 "})
     EXPECT_NE(md.str().find(s), std::string::npos) << s << "\n" << md.str();
+  // The shares: LP 50, evaluation 10, KKT 20, the rest 20 (per cent).
+  EXPECT_NE(md.str().find("|   50 |     10 |    20 |     20 |"), std::string::npos) << md.str();
   EXPECT_EQ(text.str().find('|'), std::string::npos);
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -512,6 +513,52 @@ TEST(Kkt, LargeBandedProblem) {
   for (int j = 0; j < n; ++j) zerr = std::max(zerr, std::abs(e.z[j] - zstar[j]));
   EXPECT_LT(yerr, 1e-6);
   EXPECT_LT(zerr, 1e-6);
+}
+
+// The KKT share of a solve's time (SolveResult::kkt_seconds) must not
+// count a second twice: a timer inside another (the polish's own
+// estimates) adds nothing, and the problem evaluations made under a timer
+// stay in evaluation_seconds only. With busy waits of known length: the
+// outer timer lives 10 + 20 (evaluation) + 10 ms and more.
+TEST(Kkt, TimeCountsNestedWorkOnceAndLeavesEvaluationsOut) {
+  using Clock = std::chrono::steady_clock;
+  const auto spin = [](double seconds) {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    while (Clock::now() < until) {
+    }
+  };
+  LambdaProblem p = Circle();
+  p.f = [spin](std::span<const double> x) {
+    spin(0.02);
+    return x[0] + x[1];
+  };
+  NlpModel model(p, {});
+  ASSERT_EQ(model.error(), "");
+  EXPECT_EQ(model.kkt_seconds(), 0.0);
+  EvaluatedPoint pt;
+  pt.x = {0.5, 0.5};
+  const double eval_before = model.evaluation_seconds();
+  const auto t0 = Clock::now();
+  {
+    const NlpModel::KktTimer outer(model);
+    {
+      const NlpModel::KktTimer inner(model);
+      spin(0.01);
+      ASSERT_TRUE(model.EvaluateValues(pt));
+    }
+    EXPECT_EQ(model.kkt_seconds(), 0.0);  // counted when the outermost ends
+    spin(0.01);
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double eval = model.evaluation_seconds() - eval_before;
+  EXPECT_GE(eval, 0.02);
+  EXPECT_GE(model.kkt_seconds(), 0.02 - 1e-6);
+  EXPECT_LE(model.kkt_seconds() + eval, wall + 1e-6);
+  // ComputeKkt times itself.
+  ASSERT_TRUE(model.EvaluateDerivatives(pt));
+  const double before = model.kkt_seconds();
+  (void)ComputeKkt(model, pt, {}, {}, kTol);
+  EXPECT_GT(model.kkt_seconds(), before);
 }
 
 }  // namespace

@@ -57,6 +57,9 @@ TEST(PolishPath, PaperExampleIsCertified) {
   const PathProblem problem(Example(), RowForm::kScaled);
   const SolveResult r = Solve(problem, Options());
   ExpectCertified(r, "paper start");
+  // The certificate's KKT work is timed, apart from the LPs and evaluations.
+  EXPECT_GT(r.kkt_seconds, 0.0);
+  EXPECT_LE(r.lp_seconds + r.evaluation_seconds + r.kkt_seconds, r.solve_seconds);
 
   // For the record: the same solve without the polish.
   SolverOptions off = Options();

@@ -109,8 +109,13 @@ TEST(Paper, HistoryJsonHasOneEntryPerIteration) {
   EXPECT_EQ(j["segment_times"].size(), 5u);
   EXPECT_EQ(j["blend_half_times"].size(), 6u);
   for (const auto& key : {"status", "total_time", "iterations", "lp_solves", "max_violation",
-                          "solve_seconds", "kkt"})
+                          "solve_seconds", "lp_seconds", "evaluation_seconds", "kkt_seconds",
+                          "kkt"})
     EXPECT_TRUE(j.contains(key)) << key;
+  // The parts of the solve time are disjoint.
+  EXPECT_LE(j["lp_seconds"].get<double>() + j["evaluation_seconds"].get<double>() +
+                j["kkt_seconds"].get<double>(),
+            j["solve_seconds"].get<double>());
   // Per-iteration cost for convergence studies: wall time never decreases
   // and the simplex iterations add up to the solve's total.
   double previous = 0.0;

@@ -452,6 +452,10 @@ struct SolveResult {
   double solve_seconds = 0.0;     ///< Wall time of Solve().
   double lp_seconds = 0.0;        ///< Of which in the LP backend.
   double evaluation_seconds = 0.0;///< Of which in problem evaluations.
+  /// Of which in KKT work: multiplier estimates (least squares) and the
+  /// Newton polish, their sparse QR factorizations included and their
+  /// problem evaluations not (those are in evaluation_seconds).
+  double kkt_seconds = 0.0;
   std::vector<double> constraint_multipliers;  ///< y, length m (when known).
   std::vector<double> bound_multipliers;       ///< z, length n (when known).
   KktResiduals kkt;
