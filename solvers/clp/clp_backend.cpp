@@ -99,13 +99,17 @@ constexpr int kKeepStateRows = 10000;
 // factor (its default 1; it doubles the factor itself and factorizes again
 // when the areas overflow, and grows it by 10 % when updates run out of
 // room). The path LPs' bases are nearly triangular and fill in little, so
-// half the areas still hold every factorization and its updates. Measured
-// (pathplan solve, the same iterations, LPs and ET): 3e4 segments peak RSS
-// 251 -> 208 MB, 1e5 814 -> 683 MB. 0.25 saved only 2 MB more at 3e4 (the
-// untouched part of an area costs no resident memory). The factor must stay
-// above 1/6: CLP copies the basis (nonzeros + basic slacks) into U before it
-// checks any size, and at 0.1 it wrote past the area (a crash).
-constexpr double kFactorizationAreaFactor = 0.5;
+// a third of the areas still holds every factorization and its updates.
+// Measured (pathplan solve, the same iterations, LPs and ET): 3e4 segments
+// peak RSS 251 -> 208 MB and 1e5 814 -> 683 MB at 0.5; 0.3 then lowered
+// the 1e5 benchmark's peaks on all eight seeds, by 7-41 MB (519-551 ->
+// 505-532 MB), with the same courses and times (0.25 gave seed 6 a higher
+// peak than 0.3: where a block falls against glibc's mmap threshold moves
+// the peak as much as the area's size). The factor must stay above 1/6:
+// CLP copies the basis (nonzeros + basic slacks, E entries) into U before
+// it checks any size, and U holds 2 f (3 basic + 3 E + 20 000) >= E only
+// for f > 1/6 whatever the basis; at 0.1 it wrote past the area (a crash).
+constexpr double kFactorizationAreaFactor = 0.3;
 
 // CLP basis status codes are ClpSimplex::Status, 0 (isFree) .. 5 (isFixed).
 constexpr int kMaxStatusCode = ClpSimplex::isFixed;

@@ -814,17 +814,37 @@ TEST(ClpBackendTest, BarrierLeavesABasis) {
 }
 
 // Random sparse bases fill in badly under LU. The backend starts CLP's
-// factorization areas at half CLP's size (kFactorizationAreaFactor in
-// clp_backend.cpp); on this LP the fill outgrows them and CLP grows its
-// area factor during the solve (0.5 -> 0.605 for the dual, seen with a
-// temporary print), which must still end at a KKT point. (A factor too
-// small to hold the basis itself, 0.1, crashed CLP only on LPs far larger
-// than a test's: the 3e4-segment path LP.)
-TEST(ClpBackendTest, FillHeavyBasisOutgrowsTheHalfAreas) {
+// factorization areas at a fraction of CLP's size (kFactorizationAreaFactor
+// in clp_backend.cpp); on this LP the fill outgrows them and CLP grows its
+// area factor during the solve (0.5 -> 0.605 for the dual when the
+// fraction was 0.5, seen with a temporary print), which must still end at
+// a KKT point.
+TEST(ClpBackendTest, FillHeavyBasisOutgrowsTheSmallAreas) {
   const LpModel m = RandomLp(7, 1000, 1000, 0.0, 10);
   for (LpAlgorithm a : {LpAlgorithm::kDual, LpAlgorithm::kPrimal}) {
     auto lp = Loaded(m);
     ASSERT_EQ(lp->Solve(Cold(a)), LpStatus::kOptimal) << lp->last_error();
+    ExpectKkt(m, *lp);
+  }
+}
+
+// CLP copies the basis into its U area before it checks any size, and U
+// holds 2 f (3 basic + 3 E + 20 000) entries for E basis nonzeros: below
+// f = 1/6 a basis of long columns does not fit. Here every column is dense
+// (400 rows) and the solve starts from 400 of them basic, E = 160 000,
+// more than a factor of 0.15 leaves room for (a crash inside CLP; with 0.1
+// the 3e4-segment path LP crashed it too).
+TEST(ClpBackendTest, DenseColumnsFitTheAreas) {
+  constexpr int kRows = 400, kCols = 600;
+  const LpModel m = RandomLp(3, kRows, kCols, 0.0, kRows);
+  std::vector<BasisStatus> cols(kCols, BasisStatus::kAtLower), rows(kRows, BasisStatus::kAtUpper);
+  std::fill(cols.begin(), cols.begin() + kRows, BasisStatus::kBasic);
+  for (LpAlgorithm a : {LpAlgorithm::kDual, LpAlgorithm::kPrimal}) {
+    auto lp = Loaded(m);
+    ASSERT_TRUE(lp->SetStartingBasis(cols, rows)) << lp->last_error();
+    LpSolveOptions warm;
+    warm.algorithm = a;
+    ASSERT_EQ(lp->Solve(warm), LpStatus::kOptimal) << lp->last_error();
     ExpectKkt(m, *lp);
   }
 }
