@@ -102,10 +102,11 @@ constexpr int kKeepStateRows = 10000;
 // a third of the areas still holds every factorization and its updates.
 // Measured (pathplan solve, the same iterations, LPs and ET): 3e4 segments
 // peak RSS 251 -> 208 MB and 1e5 814 -> 683 MB at 0.5; 0.3 then lowered
-// the 1e5 benchmark's peaks on all eight seeds, by 7-41 MB (519-551 ->
-// 505-532 MB), with the same courses and times (0.25 gave seed 6 a higher
-// peak than 0.3: where a block falls against glibc's mmap threshold moves
-// the peak as much as the area's size). The factor must stay above 1/6:
+// the 1e5 benchmark's peaks (seeds 1-8) by 11-20 MB on average, with the
+// same courses and times, though not on every path (alone, two of eight
+// seeds peaked 18-20 MB higher, and 0.25 gave seed 6 a higher peak than
+// 0.3: where a block falls against glibc's mmap threshold moves a peak as
+// much as the areas' size does). The factor must stay above 1/6:
 // CLP copies the basis (nonzeros + basic slacks, E entries) into U before
 // it checks any size, and U holds 2 f (3 basic + 3 E + 20 000) >= E only
 // for f > 1/6 whatever the basis; at 0.1 it wrote past the area (a crash).
